@@ -1,0 +1,59 @@
+"""Sympy and numeric checks of the paper's claims; each module returns `Claim` results for one group.
+
+Every module ``derivations/<name>.py`` whose name does not start with ``_`` defines
+
+- ``ORDER``: a number placing its claims in paper order (the first equation it covers), and
+- ``claims() -> list[Claim]``.
+
+`collect` discovers them, so adding a module adds its claims to ``teleop-analysis verify`` and the report.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+from typing import Iterable
+
+from teleop_analysis.claims import Ledger
+
+__all__ = ["collect", "modules"]
+
+
+def modules() -> list:
+    """Return the derivation modules, imported, sorted by their ``ORDER``."""
+    found = []
+    for info in pkgutil.iter_modules(__path__):
+        if info.name.startswith("_"):
+            continue
+        mod = importlib.import_module(f"{__name__}.{info.name}")
+        if not hasattr(mod, "claims") or not hasattr(mod, "ORDER"):
+            raise TypeError(f"derivations.{info.name} must define ORDER and claims()")
+        found.append(mod)
+    return sorted(found, key=lambda m: (m.ORDER, m.__name__))
+
+
+def collect(ids: Iterable[str] | None = None, progress=None) -> Ledger:
+    """Run every derivation module and return the ledger, in paper order.
+
+    Parameters
+    ----------
+    ids : iterable of str, optional
+        Only these claims (each must exist: an unknown id raises `UnknownClaimError` listing the known ids).
+    progress : callable, optional
+        Called as ``progress(module_name, n_claims, seconds)`` after each module, for command-line output.
+
+    Returns
+    -------
+    Ledger
+    """
+    import time
+
+    ledger = Ledger()
+    for mod in modules():
+        start = time.perf_counter()
+        results = mod.claims()
+        for claim in results:
+            ledger.add(claim)
+        if progress is not None:
+            progress(mod.__name__.split(".")[-1], len(results), time.perf_counter() - start)
+    return ledger.select(ids) if ids is not None else ledger

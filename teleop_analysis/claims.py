@@ -1,0 +1,220 @@
+"""The claims ledger: one `Claim` per statement of the paper, each with a verdict and its evidence.
+
+This module is the lowest floor of the package: it depends on nothing else in it, so that the symbolic
+derivations (``derivations/``) and the numeric checks can both report through the same type.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import asdict, dataclass, field
+from enum import Enum
+from typing import Iterable, Iterator
+
+__all__ = ["Verdict", "Claim", "Ledger", "UnknownClaimError"]
+
+
+class Verdict(str, Enum):
+    """How a claim of the paper stands after checking it.
+
+    ``verified``
+        proved (symbolically) exactly as printed;
+    ``refuted``
+        false as printed; the claim carries the correct form;
+    ``conditional``
+        true only under conditions the paper does not state (or states elsewhere); the claim lists them;
+    ``numerically-supported``
+        not proved, but confirmed numerically to a stated tolerance;
+    ``undecided``
+        neither proved nor refuted here.
+    """
+
+    VERIFIED = "verified"
+    REFUTED = "refuted"
+    CONDITIONAL = "conditional"
+    NUMERICALLY_SUPPORTED = "numerically-supported"
+    UNDECIDED = "undecided"
+
+
+_ID_RULE = re.compile(r"^[a-z][a-z0-9]*(\.[0-9]+)?([.-][a-z0-9]+)*$")
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One statement of the paper with the verdict reached on it.
+
+    Parameters
+    ----------
+    id : str
+        Identifier tied to the paper, lower case: ``eq3``, ``eq7``, ``prop3.1``, ``eq34-gamma-constant``.
+    equation : str
+        The equation number(s) or section the statement comes from, e.g. ``"(3)"`` or ``"App. A"``.
+    statement : str
+        What the paper claims, in its own terms.
+    verdict : Verdict or str
+        One of the `Verdict` values.
+    conditions : tuple of str
+        The exact conditions under which the statement holds. Required for ``conditional``.
+    correct_form : str or None
+        The correct statement or expression, where the paper's is wrong or incomplete. Required for
+        ``refuted`` and ``conditional``.
+    evidence : str
+        What was computed: the derived expression, the simplified difference, or the numeric error and
+        the tolerance it was compared with.
+
+    Raises
+    ------
+    ValueError
+        If the id is malformed, the verdict unknown, or a ``refuted``/``conditional`` claim lacks its
+        correct form or conditions.
+    """
+
+    id: str
+    equation: str
+    statement: str
+    verdict: Verdict
+    evidence: str
+    conditions: tuple[str, ...] = field(default_factory=tuple)
+    correct_form: str | None = None
+
+    def __post_init__(self) -> None:
+        if not _ID_RULE.match(self.id):
+            raise ValueError(
+                f"claim id {self.id!r} is malformed: use lower case tied to the paper, e.g. 'eq3', "
+                "'prop3.1', 'eq34-gamma-constant'"
+            )
+        try:
+            verdict = Verdict(self.verdict)
+        except ValueError:
+            allowed = ", ".join(v.value for v in Verdict)
+            raise ValueError(f"claim {self.id}: verdict {self.verdict!r} is not one of {allowed}") from None
+        object.__setattr__(self, "verdict", verdict)
+        object.__setattr__(self, "conditions", tuple(self.conditions))
+        if verdict in (Verdict.REFUTED, Verdict.CONDITIONAL) and not self.correct_form:
+            raise ValueError(f"claim {self.id}: a {verdict.value} claim must carry its correct_form")
+        if verdict is Verdict.CONDITIONAL and not self.conditions:
+            raise ValueError(f"claim {self.id}: a conditional claim must list its conditions")
+        if not self.evidence:
+            raise ValueError(f"claim {self.id}: evidence must not be empty")
+
+    def as_dict(self) -> dict:
+        """Return the claim as plain JSON-ready data, with the keys of ``teleop-analysis verify --json``."""
+        out = asdict(self)
+        out["verdict"] = self.verdict.value
+        out["conditions"] = list(self.conditions)
+        return {k: out[k] for k in ("id", "equation", "statement", "verdict", "conditions",
+                                    "correct_form", "evidence")}
+
+
+class UnknownClaimError(KeyError):
+    """Raised when a claim id is not in the ledger; the message lists the known ids."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])
+
+
+class Ledger:
+    """An ordered collection of claims with unique ids.
+
+    Parameters
+    ----------
+    claims : iterable of Claim
+        In the order they should be shown (paper order).
+
+    Raises
+    ------
+    ValueError
+        If two claims share an id.
+    """
+
+    def __init__(self, claims: Iterable[Claim] = ()) -> None:
+        self._claims: dict[str, Claim] = {}
+        for claim in claims:
+            self.add(claim)
+
+    def add(self, claim: Claim) -> None:
+        """Append a claim; its id must be new."""
+        if not isinstance(claim, Claim):
+            raise TypeError(f"a ledger holds Claim objects, not {type(claim).__name__}")
+        if claim.id in self._claims:
+            raise ValueError(f"claim id {claim.id!r} appears twice in the ledger")
+        self._claims[claim.id] = claim
+
+    def __getitem__(self, claim_id: str) -> Claim:
+        try:
+            return self._claims[claim_id]
+        except KeyError:
+            known = ", ".join(self._claims) or "(none)"
+            raise UnknownClaimError(f"unknown claim id {claim_id!r}; known ids: {known}") from None
+
+    def __contains__(self, claim_id: object) -> bool:
+        return claim_id in self._claims
+
+    def __iter__(self) -> Iterator[Claim]:
+        return iter(self._claims.values())
+
+    def __len__(self) -> int:
+        return len(self._claims)
+
+    def ids(self) -> list[str]:
+        """Return the claim ids in ledger order."""
+        return list(self._claims)
+
+    def select(self, ids: Iterable[str]) -> "Ledger":
+        """Return a ledger with only the given ids (each must exist), in ledger order."""
+        wanted = list(ids)
+        for claim_id in wanted:
+            self[claim_id]  # raises UnknownClaimError with the known ids
+        return Ledger(c for c in self if c.id in set(wanted))
+
+    def counts(self) -> dict[str, int]:
+        """Return the number of claims of each verdict, every verdict listed."""
+        out = {v.value: 0 for v in Verdict}
+        for claim in self:
+            out[claim.verdict.value] += 1
+        return out
+
+    def to_json(self) -> str:
+        """Render as ``{"claims": [...]}``, deterministic (sorted keys, fixed indentation)."""
+        return json.dumps({"claims": [c.as_dict() for c in self]}, indent=2, sort_keys=True) + "\n"
+
+    def to_markdown(self) -> str:
+        """Render as a Markdown document: a summary table, then one section per claim."""
+        lines = ["# Claims ledger: Palafox & Spong, bilateral teleoperation of a formation", ""]
+        lines += ["| id | equation | verdict | statement |", "| --- | --- | --- | --- |"]
+        for c in self:
+            lines.append(f"| `{c.id}` | {c.equation} | **{c.verdict.value}** | {_cell(c.statement)} |")
+        lines.append("")
+        for c in self:
+            lines += [f"## `{c.id}` {c.equation}: {c.verdict.value}", "", f"**Paper:** {c.statement}", ""]
+            if c.conditions:
+                lines += ["**Conditions:**", ""] + [f"- {cond}" for cond in c.conditions] + [""]
+            if c.correct_form:
+                lines += [f"**Correct form:** {c.correct_form}", ""]
+            lines += [f"**Evidence:** {c.evidence}", ""]
+        return "\n".join(lines)
+
+    def to_table(self, width: int = 100) -> str:
+        """Render as a plain-text table for the terminal: id, equation, verdict, statement."""
+        rows = [("id", "equation", "verdict", "statement")]
+        rows += [(c.id, c.equation, c.verdict.value, c.statement) for c in self]
+        w_id = max(len(r[0]) for r in rows)
+        w_eq = max(len(r[1]) for r in rows)
+        w_v = max(len(r[2]) for r in rows)
+        room = max(20, width - w_id - w_eq - w_v - 6)
+        out = []
+        for i, (a, b, v, s) in enumerate(rows):
+            s = " ".join(s.split())
+            s = s if len(s) <= room else s[: room - 1] + "…"
+            out.append(f"{a:<{w_id}}  {b:<{w_eq}}  {v:<{w_v}}  {s}")
+            if i == 0:
+                out.append("-" * min(width, len(out[0]) + room))
+        summary = ", ".join(f"{n} {k}" for k, n in self.counts().items() if n)
+        out.append(f"{len(self)} claims: {summary}")
+        return "\n".join(out)
+
+
+def _cell(text: str) -> str:
+    """Escape a string for one Markdown table cell."""
+    return " ".join(text.split()).replace("|", "\\|")

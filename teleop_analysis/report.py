@@ -1,0 +1,114 @@
+"""The report under ``build/report/``: the claims ledger (JSON, Markdown) and every figure, written deterministically.
+
+This floor renders what it is given: the command line (`teleop_analysis.cli`) collects the ledger from
+``derivations/`` and passes it here.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import matplotlib.pyplot as plt
+
+from .claims import Ledger
+from .figures import FigureSpec, report_figures, save_figure, style
+
+__all__ = ["FigureRecord", "write_ledger", "write_figures", "check_outdir"]
+
+
+@dataclass(frozen=True)
+class FigureRecord:
+    """A figure written to the report: its spec and the files."""
+
+    spec: FigureSpec
+    files: tuple[Path, ...] = field(default_factory=tuple)
+
+
+def check_outdir(outdir: Path | str, create: bool = False) -> Path:
+    """Return `outdir` as a Path, checking that it exists (or creating it when `create`).
+
+    Parameters
+    ----------
+    outdir : path-like
+        The folder.
+    create : bool
+        Create it (and missing parents) instead of refusing a missing folder.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the folder is missing and `create` is false.
+    NotADirectoryError
+        If the path exists and is not a folder.
+    """
+    outdir = Path(outdir)
+    if outdir.exists() and not outdir.is_dir():
+        raise NotADirectoryError(f"output folder {outdir} exists and is not a folder")
+    if not outdir.exists():
+        if not create:
+            raise FileNotFoundError(f"output folder {outdir} does not exist")
+        outdir.mkdir(parents=True)
+    return outdir
+
+
+def write_ledger(ledger: Ledger, outdir: Path | str) -> list[Path]:
+    """Write ``claims.json`` and ``claims.md`` under `outdir` (which must exist).
+
+    Parameters
+    ----------
+    ledger : Ledger
+        The claims to write.
+    outdir : path-like
+        The report folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `outdir` does not exist.
+    """
+    outdir = check_outdir(outdir)
+    paths = [outdir / "claims.json", outdir / "claims.md"]
+    paths[0].write_text(ledger.to_json(), encoding="utf-8")
+    paths[1].write_text(ledger.to_markdown(), encoding="utf-8")
+    json.loads(paths[0].read_text(encoding="utf-8"))  # what we wrote must parse
+    return paths
+
+
+def write_figures(outdir: Path | str, specs: list[FigureSpec] | None = None,
+                  progress: Callable[[str], None] | None = None) -> list[FigureRecord]:
+    """Draw and save every report figure under ``outdir/figures`` (created if missing).
+
+    Parameters
+    ----------
+    outdir : path-like
+        The report folder; it must exist.
+    specs : list of FigureSpec, optional
+        Which figures; default every figure `report_figures` discovers.
+    progress : callable, optional
+        Called with each figure's name before it is drawn.
+
+    Returns
+    -------
+    list of FigureRecord
+    """
+    figdir = check_outdir(outdir) / "figures"
+    figdir.mkdir(exist_ok=True)
+    records = []
+    for spec in specs if specs is not None else report_figures():
+        if progress is not None:
+            progress(spec.name)
+        with plt.rc_context(style()):
+            fig = spec.draw()
+            files = save_figure(fig, figdir, spec.name)
+        records.append(FigureRecord(spec, tuple(files)))
+    captions = {r.spec.name: r.spec.caption for r in records}
+    (figdir / "captions.json").write_text(json.dumps(captions, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    return records

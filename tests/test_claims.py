@@ -1,0 +1,86 @@
+"""The Claim / Ledger types: validation, rendering, lookup."""
+
+import json
+
+import pytest
+
+from teleop_analysis.claims import Claim, Ledger, UnknownClaimError, Verdict
+
+
+def _claim(**kw):
+    base = dict(id="eq3", equation="(3)", statement="s", verdict="verified", evidence="e")
+    base.update(kw)
+    return Claim(**base)
+
+
+def test_verdict_vocabulary_is_the_documented_one():
+    assert [v.value for v in Verdict] == [
+        "verified", "refuted", "conditional", "numerically-supported", "undecided"]
+
+
+@pytest.mark.parametrize("bad_id", ["Eq3", "eq 3", "", "3eq", "eq3_"])
+def test_malformed_id_is_refused(bad_id):
+    with pytest.raises(ValueError, match="malformed"):
+        _claim(id=bad_id)
+
+
+@pytest.mark.parametrize("good_id", ["eq3", "prop3.1", "eq34-gamma-constant", "property2", "eq7-kx-ne-ky"])
+def test_paper_ids_are_accepted(good_id):
+    assert _claim(id=good_id).id == good_id
+
+
+def test_unknown_verdict_names_the_allowed_ones():
+    with pytest.raises(ValueError, match="not one of verified, refuted"):
+        _claim(verdict="true")
+
+
+def test_refuted_needs_correct_form():
+    with pytest.raises(ValueError, match="must carry its correct_form"):
+        _claim(verdict="refuted")
+
+
+def test_conditional_needs_conditions():
+    with pytest.raises(ValueError, match="must list its conditions"):
+        _claim(verdict="conditional", correct_form="x")
+
+
+def test_empty_evidence_is_refused():
+    with pytest.raises(ValueError, match="evidence"):
+        _claim(evidence="")
+
+
+def test_duplicate_ids_are_refused():
+    with pytest.raises(ValueError, match="appears twice"):
+        Ledger([_claim(), _claim()])
+
+
+def test_unknown_id_lists_known_ones():
+    ledger = Ledger([_claim(), _claim(id="eq4")])
+    with pytest.raises(UnknownClaimError, match=r"unknown claim id 'eq9'; known ids: eq3, eq4"):
+        ledger["eq9"]
+    with pytest.raises(UnknownClaimError, match="eq9"):
+        ledger.select(["eq9"])
+
+
+def test_json_has_the_documented_keys_and_is_deterministic():
+    ledger = Ledger([_claim(verdict="conditional", conditions=["k > 0"], correct_form="x"), _claim(id="eq4")])
+    data = json.loads(ledger.to_json())
+    assert list(data) == ["claims"]
+    assert set(data["claims"][0]) == {"id", "equation", "statement", "verdict", "conditions", "correct_form",
+                                      "evidence"}
+    assert data["claims"][0]["verdict"] == "conditional"
+    assert data["claims"][0]["conditions"] == ["k > 0"]
+    assert ledger.to_json() == ledger.to_json()
+
+
+def test_markdown_and_table_show_every_claim():
+    ledger = Ledger([_claim(), _claim(id="eq4", verdict="refuted", correct_form="J = 2")])
+    md = ledger.to_markdown()
+    assert "`eq3`" in md and "`eq4`" in md and "**Correct form:** J = 2" in md
+    table = ledger.to_table()
+    assert "2 claims: 1 verified, 1 refuted" in table
+
+
+def test_counts_list_every_verdict():
+    assert Ledger([_claim()]).counts() == {"verified": 1, "refuted": 0, "conditional": 0,
+                                            "numerically-supported": 0, "undecided": 0}

@@ -1,0 +1,42 @@
+"""The command line: verify (table, JSON, files), errors as one line with exit status 2."""
+
+import json
+
+import pytest
+
+from teleop_analysis.cli import main
+
+
+def test_verify_json_prints_the_documented_schema_and_writes_files(tmp_path, capsys):
+    assert main(["verify", "--json", "--id", "eq3", "--out", str(tmp_path / "r")]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [c["id"] for c in data["claims"]] == ["eq3"]
+    assert set(data["claims"][0]) == {"id", "equation", "statement", "verdict", "conditions", "correct_form",
+                                      "evidence"}
+    assert json.loads((tmp_path / "r" / "claims.json").read_text()) == data
+    assert "`eq3`" in (tmp_path / "r" / "claims.md").read_text()
+
+
+def test_verify_table_ends_with_the_summary(tmp_path, capsys):
+    assert main(["verify", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "eq6-ges" in out and "claims:" in out.strip().splitlines()[-1]
+
+
+def test_unknown_claim_id_is_one_clear_line(tmp_path, capsys):
+    assert main(["verify", "--id", "eq99", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown claim id 'eq99'; known ids:" in err and "Traceback" not in err
+
+
+def test_output_path_that_is_a_file_is_refused(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["verify", "--out", str(f)]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+
+
+def test_unknown_subcommand_exits_with_usage():
+    with pytest.raises(SystemExit) as exc:
+        main(["frobnicate"])
+    assert exc.value.code == 2

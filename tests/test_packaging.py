@@ -1,0 +1,48 @@
+"""Set-up a new user can trust: environment.yml and pyproject.toml name the same packages; the entry point exists."""
+
+import re
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _name(requirement: str) -> str:
+    return re.split(r"[<>=!~ \[;]", requirement.strip(), maxsplit=1)[0].lower().replace("_", "-")
+
+
+def _pyproject():
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+
+def _conda_names() -> set[str]:
+    names = set()
+    text = (ROOT / "environment.yml").read_text().split("\ndependencies:\n", 1)[1]
+    for line in text.splitlines():
+        m = re.match(r"^  - ([A-Za-z0-9_.\-]+)", line)  # top-level dependency entries only
+        if m:
+            names.add(_name(m.group(1)))
+    return names - {"python", "pip"}
+
+
+def test_environment_yml_and_pyproject_name_the_same_packages():
+    project = _pyproject()["project"]
+    pip_names = {_name(r) for r in project["dependencies"]} | {_name(r) for r in project["optional-dependencies"]["dev"]}
+    conda = _conda_names()
+    assert conda == pip_names, f"only in environment.yml: {conda - pip_names}; only in pyproject: {pip_names - conda}"
+
+
+def test_console_script_is_declared():
+    assert _pyproject()["project"]["scripts"]["teleop-analysis"] == "teleop_analysis.cli:main"
+
+
+def test_readme_opens_with_the_two_commands():
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```(?:sh|bash)?\n(.*?)```", text, flags=re.S)
+    assert blocks, "README has no command block"
+    assert [line.strip() for line in blocks[0].strip().splitlines()] == ["make report", "make test"]
+
+
+def test_ci_runs_the_readme_test_command():
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "make test" in ci
