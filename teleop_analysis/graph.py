@@ -151,6 +151,9 @@ class Graph:
             if not (math.isfinite(gain) and gain >= 0):
                 raise ValueError(f"graph: anchor gain of {name} must be finite and >= 0, got {gain!r}")
 
+    def __hash__(self) -> int:
+        return hash((self.nodes, self.edges, tuple(sorted(self.anchors.items()))))
+
     @property
     def names(self) -> list[str]:
         """Node names in order; this order indexes every vector and matrix built from the graph."""

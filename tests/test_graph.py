@@ -63,3 +63,28 @@ def test_edge_to_unknown_node_is_named():
 def test_bad_robot_count():
     with pytest.raises(ValueError, match="n_robots must be a whole number >= 1"):
         paper_graph(0)
+
+
+def test_linear_network_model_matches_the_graph_matrices(rng):
+    import sympy as sp
+
+    from teleop_analysis.model.network import linear_network_model
+
+    g = paper_graph(3, gain=7.0, delay=0.3, robot_delays=[0.3, 0.45, 0.6])
+    m = linear_network_model(g)
+    values = m.numeric_values()
+    a0, delayed = g.linear_matrices()
+    # one coordinate: q' = A0 q + sum_T A_T q(t - T); evaluate both at a random point
+    q = dict(zip(g.names, rng.uniform(-3, 3, len(g.names))))
+    qd = {(k, j): rng.uniform(-3, 3) for (k, j) in m.delayed}
+    subs = {m.outputs[k][0]: q[k] for k in g.names} | {m.delayed[kj][0]: v for kj, v in qd.items()} | values
+    got = [float(m.rhs[k][0].subs(subs)) for k in g.names]
+    want = a0 @ [q[k] for k in g.names]
+    for T, A in delayed:
+        for kk, k in enumerate(g.names):
+            for jj, j in enumerate(g.names):
+                if A[kk, jj] and g.neighbours(k)[[n for n, _, _ in g.neighbours(k)].index(j)][2] == T:
+                    want[kk] += A[kk, jj] * qd[(k, j)]
+    np.testing.assert_allclose(got, want, rtol=1e-13, err_msg="sympy (25)-(27) against the graph matrices")
+    assert sp.simplify(m.rhs["m"][0] - (m.gains[("m", "f")] * (m.delayed[("m", "f")][0] - m.outputs["m"][0])
+                                        - m.anchors["m"] * m.outputs["m"][0])) == 0

@@ -1,0 +1,120 @@
+"""The linear delayed network (25)-(27) on any communication graph, as sympy, every delayed output its own symbol.
+
+For each node ``k`` with output ``q_k = (x_k, y_k)`` and neighbours ``j``:
+
+.. math:: \\dot q_k = \\sum_{j \\in N_k} K_{kj} (q_j(t - T_{kj}) - q_k) - K^o_k q_k,
+
+which is (25) at the master (anchor ``K^o_m = K``), (26) at the formation and (27) at each robot for the
+paper's graph (Fig. 4). The delayed value ``q_j(t - T_kj)`` is the symbol ``x_j__at_k`` (and ``y_...``):
+the output of ``j`` as received at ``k``. Gains and delays are symbols ``K_k_j``, ``T_k_j``, ``Ko_k``, so
+the Lyapunov-Krasovskii derivation and the code generation work on the same expressions; `numeric_values`
+maps them to a graph's numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+from ..graph import Graph
+
+__all__ = ["LinearNetworkModel", "linear_network_model"]
+
+
+@dataclass(frozen=True)
+class LinearNetworkModel:
+    """Eqs. (25)-(27) of one graph, as sympy.
+
+    Attributes
+    ----------
+    graph : Graph
+        The communication graph.
+    outputs : dict of str to sympy.Matrix
+        ``q_k`` (2x1: x, y) per node, in m.
+    delayed : dict of (str, str) to sympy.Matrix
+        ``q_j(t - T_kj)`` (2x1) keyed by ``(k, j)``: j's output as received at k.
+    gains : dict of (str, str) to sympy.Symbol
+        ``K_kj`` (1/s), positive.
+    delays : dict of (str, str) to sympy.Symbol
+        ``T_kj`` (s), non-negative.
+    anchors : dict of str to sympy.Symbol
+        ``K^o_k`` (1/s) for the anchored nodes.
+    rhs : dict of str to sympy.Matrix
+        ``dq_k/dt`` per node (2x1).
+    """
+
+    graph: Graph
+    outputs: dict
+    delayed: dict
+    gains: dict
+    delays: dict
+    anchors: dict
+    rhs: dict
+
+    def state(self) -> list[sp.Symbol]:
+        """The stacked state ``(x_k, y_k)`` over nodes, in graph order, as a flat list of symbols."""
+        return [s for name in self.graph.names for s in self.outputs[name]]
+
+    def numeric_values(self) -> dict[sp.Symbol, float]:
+        """Map every gain, delay and anchor symbol to the graph's numbers.
+
+        Returns
+        -------
+        dict
+            Symbol to float, e.g. for substitution before code generation (eqs. (25)-(27)).
+        """
+        values = {}
+        for k in self.graph.names:
+            for j, gain, delay in self.graph.neighbours(k):
+                values[self.gains[(k, j)]] = gain
+                values[self.delays[(k, j)]] = delay
+        for k, sym in self.anchors.items():
+            values[sym] = self.graph.anchors[k]
+        return values
+
+
+@lru_cache(maxsize=64)
+def linear_network_model(graph: Graph) -> LinearNetworkModel:
+    """Build eqs. (25)-(27) for `graph`, with symbolic gains, delays and delayed outputs.
+
+    Parameters
+    ----------
+    graph : Graph
+        Any communication graph (assumptions 4.1/4.2 are not required here: the model is defined for any
+        graph, and the derivations test what breaks without them).
+
+    Returns
+    -------
+    LinearNetworkModel
+
+    Notes
+    -----
+    Implements eqs. (25)-(27) of Palafox & Spong, generalised to any graph and to per-direction gains and
+    delays (the paper's remark after the proof of Prop. 4.3).
+
+    Examples
+    --------
+    >>> from teleop_analysis.graph import paper_graph
+    >>> m = linear_network_model(paper_graph(1))
+    >>> m.rhs["r1"][0]
+    K_r1_f*(x_f__at_r1 - x_r1)
+    """
+    outputs = {k: sp.Matrix(sp.symbols(f"x_{k} y_{k}", real=True)) for k in graph.names}
+    delayed, gains, delays = {}, {}, {}
+    for k in graph.names:
+        for j, _, _ in graph.neighbours(k):
+            delayed[(k, j)] = sp.Matrix(sp.symbols(f"x_{j}__at_{k} y_{j}__at_{k}", real=True))
+            gains[(k, j)] = sp.Symbol(f"K_{k}_{j}", positive=True)
+            delays[(k, j)] = sp.Symbol(f"T_{k}_{j}", nonnegative=True)
+    anchors = {k: sp.Symbol(f"Ko_{k}", positive=True) for k, g in graph.anchors.items() if g > 0}
+    rhs = {}
+    for k in graph.names:
+        expr = sp.zeros(2, 1)
+        for j, _, _ in graph.neighbours(k):
+            expr += gains[(k, j)] * (delayed[(k, j)] - outputs[k])
+        if k in anchors:
+            expr -= anchors[k] * outputs[k]
+        rhs[k] = expr
+    return LinearNetworkModel(graph, outputs, delayed, gains, delays, anchors, rhs)
