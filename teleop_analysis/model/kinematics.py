@@ -15,7 +15,7 @@ import sympy as sp
 
 from .symbols import d, k_x, k_y, phi, v, w, x_c, x_d, y_c, y_d
 
-__all__ = ["KinematicsModel", "kinematics_model"]
+__all__ = ["KinematicsModel", "kinematics_model", "HeadingSolution", "heading_solution"]
 
 
 @dataclass(frozen=True)
@@ -124,4 +124,118 @@ def kinematics_model() -> KinematicsModel:
         velocity_command=velocity_command,
         closed_loop_rhs=closed_loop_rhs,
         closed_loop_output=closed_loop_output,
+    )
+
+
+@dataclass(frozen=True)
+class HeadingSolution:
+    """The closed-form solution of the closed loop (6), (33)-(36) of the appendix, as sympy expressions.
+
+    Every angle is measured from the initial direction ``gamma_0`` to the set point: ``theta = phi - gamma``.
+    The heading part needs one gain ``k`` (``k_x = k_y = k``, or the initial error on an axis, where ``k``
+    is that axis's gain); the offset point keeps the two gains of (6).
+
+    Attributes
+    ----------
+    offset_point : sympy.Matrix
+        ``(x_p(t), y_p(t))``: the solution of (6) with gains ``k_x, k_y`` from ``(x_p0, y_p0)``, in m.
+    gamma_0 : sympy.Expr
+        ``atan2(y_d - y_p0, x_d - x_p0)``, the initial direction to the set point, in rad (the quadrant-
+        correct form of the paper's ``arctan``).
+    r_0 : sympy.Expr
+        ``|p_d - p(0)|`` in m.
+    r_of_t : sympy.Expr
+        ``r_0 exp(-k t)``, in m (symbol ``r_0``).
+    log_a : sympy.Expr
+        ``log a(t) = -(r_0/d)(1 - exp(-k t))``: the integral of ``-(k/d) r(s)`` over ``[0, t]``, computed by
+        sympy (dimensionless).
+    theta_principal : sympy.Expr
+        ``2 atan(a tan(theta_0/2))``: the separated-variables solution on the principal branch, as in the
+        paper (valid for ``theta_0`` in ``(-pi, pi)`` only, and modulo ``2 pi``).
+    theta_robust : sympy.Expr
+        ``theta_0 - w_0 + 2 atan2(a sin(w_0/2), cos(w_0/2))`` with ``w_0`` the wrapped ``theta_0``, written with
+        ``a`` split as ``exp(min(log a, 0)) / exp(-max(log a, 0))`` so that neither factor overflows: valid
+        for every ``theta_0`` (unwrapped, continuous in ``t``, exact at ``w_0 = pi`` when ``cos(w_0/2) = 0``).
+    heading : sympy.Expr
+        ``gamma_0 + theta_robust`` with ``theta_0 = phi_0 - gamma_0``, in rad.
+    axle_centre : sympy.Matrix
+        ``(x_c(t), y_c(t)) = p(t) - d (cos phi(t), sin phi(t))``: eqs. (35)-(36), in m.
+    log_a_limit : sympy.Expr
+        ``lim log a = -r_0/d`` as ``t -> oo`` (for ``k > 0``).
+    theta_limit : sympy.Expr
+        ``theta_robust`` with ``log a`` replaced by its limit: the relative heading of eq. (7).
+    """
+
+    offset_point: sp.Matrix
+    gamma_0: sp.Expr
+    r_0: sp.Expr
+    r_of_t: sp.Expr
+    log_a: sp.Expr
+    theta_principal: sp.Expr
+    theta_robust: sp.Expr
+    heading: sp.Expr
+    axle_centre: sp.Matrix
+    log_a_limit: sp.Expr
+    theta_limit: sp.Expr
+
+
+@lru_cache(maxsize=None)
+def heading_solution() -> HeadingSolution:
+    """Build the closed-form trajectories of Prop. 3.1, eqs. (33)-(36), from the model.
+
+    Returns
+    -------
+    HeadingSolution
+        Frozen; the same object on every call.
+
+    Notes
+    -----
+    With ``k_x = k_y = k``, the error ``e = p_d - p`` of eq. (6) decays as ``e(0) exp(-k t)``, so its direction
+    ``gamma_0`` is constant and its length is ``r(t) = r_0 exp(-k t)``; the heading obeys eq. (34),
+    ``theta' = -(k/d) r(t) sin(theta)``. Separating variables, ``d log tan(theta/2) = -(k/d) r(t) dt``, so
+
+    .. math:: \\tan(\\theta(t)/2) = a(t) \\tan(\\theta_0/2), \\quad a(t) = \\exp\\Big(-\\int_0^t \\frac{k}{d} r(s)\\,ds\\Big)
+              = \\exp\\big(-\\tfrac{r_0}{d}(1 - e^{-kt})\\big).
+
+    ``log_a`` is computed here by sympy's ``integrate``; `derivations.heading` verifies every expression
+    against the closed loop of the model. Of Palafox & Spong, App. A.
+
+    Examples
+    --------
+    >>> from teleop_analysis.model.symbols import d, k, r_0, t
+    >>> sp.simplify(heading_solution().log_a - (-(r_0 / d) * (1 - sp.exp(-k * t))))
+    0
+    """
+    from .symbols import gamma_0, k, phi_0, r_0, t, theta_0, w_0, x_p0, y_p0
+
+    s = sp.Symbol("s", nonnegative=True)
+    offset_point = sp.Matrix([x_d - (x_d - x_p0) * sp.exp(-k_x * t), y_d - (y_d - y_p0) * sp.exp(-k_y * t)])
+    gamma_0_expr = sp.atan2(y_d - y_p0, x_d - x_p0)
+    r_0_expr = sp.sqrt((x_d - x_p0) ** 2 + (y_d - y_p0) ** 2)
+    r_of_t = r_0 * sp.exp(-k * t)
+    log_a = sp.simplify(sp.integrate(-(k / d) * r_of_t.subs(t, s), (s, 0, t)))
+    a = sp.exp(log_a)
+    theta_principal = 2 * sp.atan(a * sp.tan(theta_0 / 2))
+    # Both atan2 arguments scaled by exp(-max(log a, 0)) > 0: the angle is unchanged, nothing overflows.
+    def robust(log_a_value):
+        return theta_0 - w_0 + 2 * sp.atan2(sp.exp(sp.Min(log_a_value, 0)) * sp.sin(w_0 / 2),
+                                             sp.exp(-sp.Max(log_a_value, 0)) * sp.cos(w_0 / 2))
+
+    theta_robust = robust(log_a)
+    heading = gamma_0 + theta_robust.subs(theta_0, phi_0 - gamma_0)
+    axle_centre = offset_point - d * sp.Matrix([sp.cos(heading), sp.sin(heading)])
+    log_a_limit = sp.limit(log_a, t, sp.oo)
+    theta_limit = robust(log_a_limit)
+    return HeadingSolution(
+        offset_point=offset_point,
+        gamma_0=gamma_0_expr,
+        r_0=r_0_expr,
+        r_of_t=r_of_t,
+        log_a=log_a,
+        theta_principal=theta_principal,
+        theta_robust=theta_robust,
+        heading=heading,
+        axle_centre=axle_centre,
+        log_a_limit=log_a_limit,
+        theta_limit=theta_limit,
     )
