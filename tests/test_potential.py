@@ -1,0 +1,136 @@
+"""Eqs. (17)-(19): the derived potential and gradient, the safe forms, their codegen, bad input, verdicts."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from teleop_analysis.model.potential import (
+    DEFAULT_GRADIENT_CAP,
+    gradient_cap,
+    obstacle_gradient,
+    obstacle_potential,
+    potential_function,
+    potential_model,
+    saturation_radius,
+    validate_radii,
+)
+from teleop_analysis.model.symbols import R_det, eta_sat, r_av, x_f, x_obs, y_f, y_obs
+
+R, RA = 6.5, 2.5  # the paper's detection and avoidance radii (Sec. V)
+OBS = (0.0, -8.0)  # the paper's fixed obstacle
+
+
+def _printed_U(eta):
+    # eq. (17) typed independently of the model, in numpy
+    return np.minimum(0.0, (eta**2 - R**2) / (eta**2 - RA**2)) ** 2
+
+
+def _printed_grad(p):
+    # eq. (19) typed independently of the model
+    dx, dy = p[..., 0] - OBS[0], p[..., 1] - OBS[1]
+    e2 = dx**2 + dy**2
+    f = 4 * (R**2 - RA**2) * (e2 - R**2) / (e2 - RA**2) ** 3
+    return np.stack([f * dx, f * dy], axis=-1)
+
+
+def _ring(rng, lo, hi, n=50):
+    rho, ang = rng.uniform(lo, hi, n), rng.uniform(-np.pi, np.pi, n)
+    return np.stack([OBS[0] + rho * np.cos(ang), OBS[1] + rho * np.sin(ang)], axis=-1), rho
+
+
+def test_safe_forms_equal_the_printed_ones_outside_the_saturation_radius(rng):
+    eta_s = saturation_radius(R, RA)
+    pts, rho = _ring(rng, eta_s + 1e-3, 9.0)
+    # float64 round-off in a rational function with (eta^2 - r^2)^3 in the denominator: rtol 1e-10
+    np.testing.assert_allclose(obstacle_potential(pts, OBS, R, RA), _printed_U(rho), rtol=1e-10, atol=1e-14)
+    expect = np.where((rho < R)[:, None], _printed_grad(pts), 0.0)
+    np.testing.assert_allclose(obstacle_gradient(pts, OBS, R, RA), expect, rtol=1e-10, atol=1e-14)
+
+
+def test_safe_gradient_is_finite_bounded_and_repulsive_everywhere(rng):
+    pts, rho = _ring(rng, 0.0, 8.0, 400)
+    pts = np.vstack([pts, [OBS], [OBS[0] + RA, OBS[1]], [OBS[0], OBS[1] + R]])  # centre, eta = r, eta = R
+    g = obstacle_gradient(pts, OBS, R, RA)
+    assert np.all(np.isfinite(g)) and np.all(np.isfinite(obstacle_potential(pts, OBS, R, RA)))
+    # the cap holds up to round-off (1e-9 relative)
+    assert np.max(np.linalg.norm(g, axis=-1)) <= DEFAULT_GRADIENT_CAP * (1 + 1e-9)
+    # -grad U points away from the obstacle: (p - p_obs) . (-grad U) >= 0
+    assert np.all(np.einsum("ij,ij->i", pts - OBS, -g) >= 0)
+
+
+def test_documented_values_at_the_centre_and_on_the_avoidance_radius():
+    eta_s = saturation_radius(R, RA)
+    assert obstacle_gradient(OBS, OBS, R, RA).tolist() == [0.0, 0.0]
+    # at the centre U is the maximum q(eta_s^2)^2 - h(eta_s^2) eta_s^2 / 2, written out by hand
+    s = eta_s**2
+    q, h = (s - R**2) / (s - RA**2), 4 * (R**2 - RA**2) * (s - R**2) / (s - RA**2) ** 3
+    np.testing.assert_allclose(obstacle_potential(OBS, OBS, R, RA), q**2 - h * s / 2, rtol=1e-12)
+    on_r = obstacle_gradient((OBS[0], OBS[1] + RA), OBS, R, RA)
+    # the linear field inside eta_s: |grad| = cap * eta / eta_s
+    np.testing.assert_allclose(np.linalg.norm(on_r), DEFAULT_GRADIENT_CAP * RA / eta_s, rtol=1e-9)
+
+
+def test_safe_gradient_is_the_gradient_of_the_safe_potential(rng):
+    m = potential_model()
+    for _ in range(6):
+        vals = {x_obs: 0.3, y_obs: -0.7, R_det: 6.5, r_av: 2.5, eta_sat: 3.2}
+        rho, ang = rng.uniform(0.2, 7.0), rng.uniform(-3, 3)
+        vals |= {x_f: 0.3 + rho * np.cos(ang), y_f: -0.7 + rho * np.sin(ang)}
+        numeric = [float(sp.diff(m.safe_potential, v).subs(vals)) for v in (x_f, y_f)]
+        np.testing.assert_allclose(numeric, np.array(m.safe_gradient.subs(vals), dtype=float).ravel(), rtol=1e-12)
+
+
+def test_generated_casadi_agrees_with_sympy(rng):
+    m = potential_model()
+    f = potential_function()
+    for _ in range(6):
+        rho, ang = rng.uniform(0.1, 8.0), rng.uniform(-np.pi, np.pi)
+        obs = rng.uniform(-3, 3, 2)
+        p = obs + rho * np.array([np.cos(ang), np.sin(ang)])
+        radii = [6.5, 2.5, 3.1]
+        vals = dict(zip((x_f, y_f, x_obs, y_obs, R_det, r_av, eta_sat), [*p, *obs, *radii]))
+        U, g = f(p, obs, radii)
+        np.testing.assert_allclose(float(U), float(m.safe_potential.subs(vals)), rtol=1e-12, err_msg="U")
+        np.testing.assert_allclose(np.array(g).ravel(), np.array(m.safe_gradient.subs(vals), dtype=float).ravel(),
+                                   rtol=1e-12, atol=1e-15, err_msg="grad U")
+
+
+def test_casadi_jacobian_is_finite_at_the_centre():
+    import casadi as ca
+
+    x = ca.SX.sym("x", 2)
+    jac = ca.Function("j", [x], [ca.jacobian(potential_function()(x, OBS, [R, RA, 3.3])[1], x)])
+    assert np.all(np.isfinite(np.array(jac(OBS))))
+
+
+def test_saturation_radius_inverts_the_cap():
+    for cap in (5.0, 100.0, 1e4):
+        eta_s = saturation_radius(R, RA, cap)
+        assert RA < eta_s < R
+        np.testing.assert_allclose(gradient_cap(R, RA, eta_s), cap, rtol=1e-9)
+
+
+@pytest.mark.parametrize("args,match", [
+    ((2.5, 6.5), "R must be > r"),
+    ((2.5, 2.5), "R must be > r"),
+    ((6.5, -1.0), "r must be > 0"),
+    ((-6.5, -2.5), "r must be > 0"),
+    ((6.5, 0.0), "r must be > 0"),
+    ((np.inf, 2.5), "R must be finite"),
+], ids=["r>R", "r=R", "negative-r", "negative-radii", "zero-r", "infinite-R"])
+def test_bad_radii_are_refused(args, match):
+    with pytest.raises(ValueError, match=match):
+        validate_radii(*args)
+    with pytest.raises(ValueError, match=match):
+        obstacle_gradient([0.0, 0.0], OBS, *args)
+
+
+def test_bad_cap_saturation_and_points_are_refused():
+    with pytest.raises(ValueError, match="cap must be finite and > 0"):
+        obstacle_gradient([0.0, 0.0], OBS, R, RA, cap=-1.0)
+    with pytest.raises(ValueError, match="eta_s must satisfy"):
+        gradient_cap(R, RA, 2.0)
+    with pytest.raises(ValueError, match="points must be"):
+        obstacle_gradient([0.0, 0.0, 1.0], OBS, R, RA)
+    with pytest.raises(ValueError, match="obstacle must be"):
+        obstacle_potential([0.0, 0.0], (np.nan, 0.0), R, RA)
