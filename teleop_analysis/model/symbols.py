@@ -188,3 +188,22 @@ SYMBOL_INFO.update({
     j_21: SymbolInfo("master Jacobian entry (2, 1)", "m/rad"),
     j_22: SymbolInfo("master Jacobian entry (2, 2)", "m/rad"),
 })
+
+# --- master device joints, eq. (21) (appended as one block)
+q_1, q_2 = sp.symbols("q_1 q_2", real=True)
+qd_1, qd_2 = sp.symbols("qdot_1 qdot_2", real=True)
+qdd_1, qdd_2 = sp.symbols("qddot_1 qddot_2", real=True)
+xmd_dot, ymd_dot = sp.symbols("xdot_md ydot_md", real=True)
+
+__all__ += ["q_1", "q_2", "qd_1", "qd_2", "qdd_1", "qdd_2", "xmd_dot", "ymd_dot"]
+
+SYMBOL_INFO.update({
+    q_1: SymbolInfo("master joint 1", "rad"),
+    q_2: SymbolInfo("master joint 2", "rad"),
+    qd_1: SymbolInfo("master joint 1 velocity", "rad/s"),
+    qd_2: SymbolInfo("master joint 2 velocity", "rad/s"),
+    qdd_1: SymbolInfo("master joint 1 acceleration", "rad/s^2"),
+    qdd_2: SymbolInfo("master joint 2 acceleration", "rad/s^2"),
+    xmd_dot: SymbolInfo("master reference velocity x_m^d' x, eq. (22)", "m/s"),
+    ymd_dot: SymbolInfo("master reference velocity x_m^d' y, eq. (22)", "m/s"),
+})

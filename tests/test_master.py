@@ -1,0 +1,69 @@
+"""Eqs. (21)-(24), (32): the derived master force, the force at rest, codegen, bad input and the verdicts."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from teleop_analysis.model.master import master_function, master_model, rest_operator_force
+from teleop_analysis.model.symbols import K_c, K_m, K_o, x_fT, x_m, xm_dot, y_fT, y_m, ym_dot
+
+
+def test_force_against_hand_substitution():
+    # (24) with (22) typed by hand: K_m (K (q_fT - x_m) - x_m') - K_o x_m
+    m = master_model()
+    hand = sp.Matrix([K_m * (K_c * (x_fT - x_m) - xm_dot) - K_o * x_m,
+                      K_m * (K_c * (y_fT - y_m) - ym_dot) - K_o * y_m])
+    assert sp.simplify(m.force - hand) == sp.zeros(2, 1)
+    assert sp.simplify(m.force_from(m.reference_velocity) - hand) == sp.zeros(2, 1)
+
+
+def test_rest_force_balances_the_control_force():
+    # at rest F + F_h = 0 (J non-singular): F_h = -F with x_m' = 0
+    m = master_model()
+    assert sp.simplify(m.rest_operator_force + m.force.subs({xm_dot: 0, ym_dot: 0})) == sp.zeros(2, 1)
+
+
+def test_tracking_the_kinematic_control_makes_the_endpoint_follow_its_reference():
+    m = master_model()
+    assert sp.simplify(m.tracked_velocity - K_c * (m.reference_position - m.position)) == sp.zeros(2, 1)
+
+
+def test_generated_functions_agree_with_sympy(rng):
+    m = master_model()
+    f = master_function()
+    for _ in range(5):
+        xm, v, qf = rng.uniform(-2, 2, 2), rng.uniform(-1, 1, 2), rng.uniform(-2, 2, 2)
+        gains = rng.uniform(0.5, 12, 3)
+        vals = dict(zip((x_m, y_m, xm_dot, ym_dot, x_fT, y_fT, K_c, K_m, K_o), [*xm, *v, *qf, *gains]))
+        ref, force = f(xm, v, qf, gains)
+        # float64 round-off of a few products: rtol 1e-13
+        np.testing.assert_allclose(np.array(force).ravel(), np.array(m.force.subs(vals), dtype=float).ravel(),
+                                   rtol=1e-13, atol=1e-13, err_msg="F")
+        np.testing.assert_allclose(np.array(ref).ravel(),
+                                   np.array(m.reference_velocity.subs(vals), dtype=float).ravel(),
+                                   rtol=1e-13, atol=1e-13, err_msg="xdot_md")
+        got = rest_operator_force(xm, qf, *gains)
+        expect = gains[1] * gains[0] * (xm - qf) + gains[2] * xm  # written out by hand
+        np.testing.assert_allclose(got, expect, rtol=1e-13, atol=1e-13, err_msg="F_h at rest")
+
+
+def test_rest_force_broadcasts():
+    got = rest_operator_force(np.zeros((4, 2)), [1.0, -1.0], 2.0, 3.0, 0.0)
+    assert got.shape == (4, 2)
+    np.testing.assert_allclose(got, np.tile([-6.0, 6.0], (4, 1)), rtol=0, atol=0)  # exact small integers
+
+
+@pytest.mark.parametrize("gains,match", [
+    ((0.0, 1.0, 1.0), "K must be finite and > 0"),
+    ((1.0, -1.0, 1.0), "K_m must be finite and > 0"),
+    ((1.0, 1.0, -0.1), "K_o must be finite and >= 0"),
+    ((np.nan, 1.0, 1.0), "K must be finite"),
+], ids=["K=0", "K_m<0", "K_o<0", "K=nan"])
+def test_bad_gains_are_refused(gains, match):
+    with pytest.raises(ValueError, match=match):
+        rest_operator_force([0.0, 0.0], [0.0, 0.0], *gains)
+
+
+def test_bad_positions_are_refused():
+    with pytest.raises(ValueError, match="master_position"):
+        rest_operator_force([0.0, 0.0, 0.0], [0.0, 0.0], 1.0, 1.0, 1.0)
