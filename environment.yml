@@ -19,6 +19,7 @@ dependencies:
   - jupytext>=1.15
   - mpmath>=1.3
   - tqdm>=4.60
+  - latex2mathml>=3.70
   # dev
   - pytest>=7.4
   - pytest-xdist>=3.3

@@ -34,8 +34,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"folder for claims.json and claims.md (default {DEFAULT_OUT})")
     p.set_defaults(func=_verify)
 
-    p = sub.add_parser("report", help="run every check and write the report (ledger and figures)")
+    p = sub.add_parser("report", help="run every check and write the report (ledger, figures, notebooks, "
+                                      "index.html)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
+    p.add_argument("--skip-notebooks", action="store_true",
+                   help="do not execute the notebooks (the page then links none)")
+    p.add_argument("--jobs", type=int, default=2, help="notebooks executed at once (default 2)")
     p.set_defaults(func=_report)
     return parser
 
@@ -87,11 +91,12 @@ def _report(args) -> int:
     def step(name, n, seconds):
         print(f"  checked {name:<28} {n:>3} claims  {seconds:6.1f} s", flush=True)
 
-    print("[1/2] claims ledger", flush=True)
+    print("[1/4] claims ledger", flush=True)
     ledger = _ledger(progress=step)
     files = write_ledger(ledger, out)
-    print("[2/2] figures", flush=True)
+    print("[2/4] figures", flush=True)
     records = write_figures(out, progress=lambda name: print(f"  drawing {name}", flush=True))
+    pages, index, problems = _report_page(args, out, ledger)
     elapsed = time.perf_counter() - start
 
     print("\nSummary")
@@ -101,8 +106,30 @@ def _report(args) -> int:
     print(f"  {'figures':<24} {len(records)}")
     print(f"  {'ledger':<24} {', '.join(str(p) for p in files)}")
     print(f"  {'figures folder':<24} {out / 'figures'}")
+    failed = [p for p in pages if p.error]
+    print(f"  {'notebooks':<24} {len(pages)} executed" + (f", {len(failed)} FAILED" if failed else ""))
+    print(f"  {'page':<24} {index}")
+    print(f"  {'page links':<24} " + ("every link and image resolves, nothing external" if not problems
+                                      else f"{len(problems)} PROBLEMS: " + "; ".join(problems[:5])))
     print(f"  {'time':<24} {elapsed:.1f} s")
-    return 0
+    return 1 if failed or problems else 0
+
+
+def _report_page(args, out, ledger):
+    """Steps 3-4 of ``report``: execute and render the notebooks, write ``index.html``, check its links."""
+    from .html import check_page, render_notebooks, write_index
+
+    print("[3/4] notebooks", flush=True)
+    pages = []
+    if not args.skip_notebooks:
+        nb_paths = sorted(Path("notebooks").glob("*.ipynb"))
+        pages = render_notebooks(nb_paths, out / "notebooks", workers=args.jobs, progress=lambda p: print(
+            f"  executed {p.source.stem:<40} {p.seconds:6.1f} s" + (f"  FAILED: {p.error}" if p.error else ""),
+            flush=True))
+    print("[4/4] index.html", flush=True)
+    scenario = Path(__file__).parent / "scenarios" / "paper_section5.toml"
+    index = write_index(out, ledger, pages, scenario=scenario if scenario.is_file() else None)
+    return pages, index, check_page(index)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,603 @@
+"""The report as one HTML page a reader can open offline: ledger, printed equations, figures, notebooks, scenario.
+
+`write_index` writes ``build/report/index.html`` from what `teleop_analysis.report` already wrote (the
+figures under ``figures/`` with their ``captions.json``) and from what it is given (the ledger, the rendered
+notebooks, the scenario). The page loads nothing from outside: figures are local files next to it, the
+paper's equations are typeset as MathML (which Chromium and Firefox render natively) converted from the
+LaTeX in `teleop_analysis.model.printed`, and the notebooks are executed with nbclient and rendered with
+nbconvert's HTML exporter with every CDN script (require.js, MathJax, mermaid, widget manager) removed
+from its template and images embedded. `check_page` lists every broken local link and every external
+reference of a page; the command line and the tests use it.
+
+The page holds no time stamps or timings, so two builds from the same inputs write the same bytes.
+"""
+
+from __future__ import annotations
+
+import html
+import importlib
+import importlib.metadata
+import json
+import os
+import pkgutil
+import platform
+import re
+import shutil
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass
+from html.parser import HTMLParser
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+from urllib.parse import unquote, urlsplit
+
+from .claims import Claim, Ledger, Verdict
+from .mathml import latex_to_mathml
+
+__all__ = [
+    "NotebookPage",
+    "printed_equations",
+    "dependency_versions",
+    "render_notebook",
+    "render_notebooks",
+    "write_index",
+    "check_page",
+]
+
+PROJECT = "teleop-analysis"
+
+
+@dataclass(frozen=True)
+class NotebookPage:
+    """A notebook executed and rendered for the report.
+
+    Attributes
+    ----------
+    source : pathlib.Path
+        The ``.ipynb`` that was executed.
+    html : pathlib.Path
+        The rendered page (written even when execution failed, with the outputs up to the failure).
+    seconds : float
+        Wall time of execution and rendering, in seconds.
+    error : str or None
+        The error that stopped execution, or None when every cell ran.
+    """
+
+    source: Path
+    html: Path
+    seconds: float
+    error: str | None = None
+
+
+def printed_equations() -> list:
+    """Return every equation of `teleop_analysis.model.printed`, in paper order.
+
+    Returns
+    -------
+    list of PrintedEquation
+        From every module of the package that defines a ``PRINTED`` dict (or list), sorted by the first
+        number in each equation's tag (unnumbered tags such as ``"A-phi(t)"`` after the numbered ones of
+        their module).
+    """
+    from .model import printed
+
+    found = []
+    for info in pkgutil.iter_modules(printed.__path__):
+        if info.name.startswith("_"):
+            continue
+        mod = importlib.import_module(f"{printed.__name__}.{info.name}")
+        table = getattr(mod, "PRINTED", None)
+        if table is None:
+            continue
+        eqs = list(table.values()) if isinstance(table, dict) else list(table)
+        base = min((_first_number(e.number) for e in eqs), default=1e9)
+        for pos, eq in enumerate(eqs):
+            found.append(((base, info.name, pos), eq))
+    return [eq for _, eq in sorted(found, key=lambda item: item[0])]
+
+
+def dependency_versions() -> list[tuple[str, str, str]]:
+    """Return (name, requirement, installed version) for Python and every dependency the project declares.
+
+    Returns
+    -------
+    list of tuple of str
+        First Python itself, then each requirement of the installed ``teleop-analysis`` distribution
+        (runtime, then each optional extra, marked ``[extra]``), with the version installed here or
+        ``"not installed"``.
+    """
+    rows = [("python", platform.python_implementation(), platform.python_version())]
+    try:
+        reqs = importlib.metadata.requires(PROJECT) or []
+    except importlib.metadata.PackageNotFoundError:
+        reqs = []
+    seen = set()
+    for req in reqs:
+        spec, _, marker = req.partition(";")
+        name = re.split(r"[<>=!~ \[(]", spec.strip(), maxsplit=1)[0]
+        extra = re.search(r"extra\s*==\s*['\"]([^'\"]+)['\"]", marker)
+        label = spec.strip() + (f"  [{extra.group(1)}]" if extra else "")
+        if name.lower() in seen:
+            continue
+        seen.add(name.lower())
+        try:
+            version = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            version = "not installed"
+        rows.append((name, label, version))
+    return rows
+
+
+def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) -> NotebookPage:
+    """Execute one notebook headless and write it as an offline HTML page ``outdir/<stem>.html``.
+
+    Parameters
+    ----------
+    path : path-like
+        The ``.ipynb`` (outputs stripped or not: it is executed afresh).
+    outdir : path-like
+        Folder for the page; created if missing.
+    timeout : int
+        Seconds allowed per cell (> 0).
+
+    Returns
+    -------
+    NotebookPage
+        With ``error`` set, and the outputs up to the failing cell rendered, when a cell fails.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `path` does not exist.
+    ValueError
+        If `timeout` is not positive.
+    """
+    import nbformat
+    from nbclient import NotebookClient
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"notebook {path} does not exist")
+    if timeout <= 0:
+        raise ValueError(f"timeout must be a positive number of seconds, got {timeout}")
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    nb = nbformat.read(path, as_version=4)
+    error = None
+    env_backup = os.environ.get("MPLBACKEND")
+    os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"  # headless, and figures are shown
+    workdir = Path(tempfile.mkdtemp(prefix=f"nb-{path.stem}-"))
+    try:
+        NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                       resources={"metadata": {"path": str(workdir)}}).execute()
+    except Exception as exc:  # noqa: BLE001 - a failing notebook is reported on the page, not hidden
+        error = _one_line(exc)
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+        if env_backup is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = env_backup
+    target = outdir / f"{path.stem}.html"
+    target.write_text(_export_notebook(nb, path.stem), encoding="utf-8")
+    return NotebookPage(path, target, time.perf_counter() - start, error)
+
+
+def render_notebooks(paths: Sequence[Path | str], outdir: Path | str, workers: int = 2, timeout: int = 600,
+                     progress: Callable[[NotebookPage], None] | None = None) -> list[NotebookPage]:
+    """Execute and render several notebooks, `workers` at a time, each in its own process and kernel.
+
+    Parameters
+    ----------
+    paths : sequence of path-like
+        The notebooks.
+    outdir : path-like
+        Folder for the pages.
+    workers : int
+        Processes at once (>= 1); 2 suits a 2-core machine.
+    timeout : int
+        Seconds allowed per cell.
+    progress : callable, optional
+        Called with each `NotebookPage` as it finishes.
+
+    Returns
+    -------
+    list of NotebookPage
+        In the order of `paths`.
+
+    Raises
+    ------
+    ValueError
+        If `workers` < 1.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    paths = [Path(p) for p in paths]
+    if not paths:
+        return []
+    pages: dict[Path, NotebookPage] = {}
+    if workers == 1 or len(paths) == 1:
+        for p in paths:
+            pages[p] = render_notebook(p, outdir, timeout)
+            if progress is not None:
+                progress(pages[p])
+    else:
+        ctx = multiprocessing.get_context("spawn")  # no fork of a process that holds casadi/BLAS threads
+        with ProcessPoolExecutor(max_workers=min(workers, len(paths)), mp_context=ctx) as pool:
+            futures = {pool.submit(render_notebook, p, outdir, timeout): p for p in paths}
+            for fut in as_completed(futures):
+                p = futures[fut]
+                try:
+                    pages[p] = fut.result()
+                except Exception as exc:  # noqa: BLE001 - the worker itself failed; report, keep going
+                    target = Path(outdir) / f"{p.stem}.html"
+                    target.write_text(_shell(p.stem, f"<pre>{html.escape(traceback.format_exc())}</pre>"),
+                                      encoding="utf-8")
+                    pages[p] = NotebookPage(p, target, 0.0, _one_line(exc))
+                if progress is not None:
+                    progress(pages[p])
+    return [pages[p] for p in paths]
+
+
+def write_index(outdir: Path | str, ledger: Ledger, notebooks: Iterable[NotebookPage] = (),
+                scenario: Path | str | None = None, notes: Iterable[tuple[str, str]] = ()) -> Path:
+    """Write ``outdir/index.html``: the claims ledger, the printed equations, every figure, the notebooks.
+
+    Parameters
+    ----------
+    outdir : path-like
+        The report folder; it must exist. Figures are taken from ``outdir/figures`` (every ``*.png`` and
+        ``*.gif``, captioned from ``captions.json``, each linked to its ``.pdf`` where there is one).
+    ledger : Ledger
+        The claims.
+    notebooks : iterable of NotebookPage
+        Rendered notebooks to link (their pages must lie under `outdir`).
+    scenario : path-like, optional
+        The scenario file (TOML) of the Section V run, shown verbatim.
+    notes : iterable of (str, str)
+        Extra (title, plain text) sections, e.g. how the run was made.
+
+    Returns
+    -------
+    pathlib.Path
+        The page written.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `outdir` does not exist.
+    """
+    outdir = Path(outdir)
+    if not outdir.is_dir():
+        raise FileNotFoundError(f"output folder {outdir} does not exist")
+    notebooks = list(notebooks)
+    sections = [
+        ("summary", "Summary", _summary(ledger, outdir, notebooks)),
+        ("ledger", "Claims ledger", _ledger_section(ledger)),
+        ("equations", "The paper's equations as printed", _equations_section()),
+        ("figures", "Figures", _figures_section(outdir)),
+        ("notebooks", "Notebooks", _notebooks_section(outdir, notebooks)),
+        ("scenario", "Section V scenario", _scenario_section(scenario)),
+    ]
+    for i, (title, text) in enumerate(notes):
+        sections.append((f"note-{i + 1}", title, f"<pre>{html.escape(text)}</pre>"))
+    sections.append(("environment", "Versions", _environment_section()))
+    nav = "".join(f'<li><a href="#{sid}">{html.escape(title)}</a></li>' for sid, title, _ in sections)
+    body = "".join(f'<section id="{sid}"><h2>{html.escape(title)}</h2>{content}</section>'
+                   for sid, title, content in sections)
+    page = _shell(
+        "teleop-analysis report",
+        "<header><h1>Palafox &amp; Spong, bilateral teleoperation of a formation: every claim checked</h1>"
+        "<p>O. M. Palafox and M. W. Spong, <em>Bilateral Teleoperation of a Formation of Nonholonomic "
+        "Mobile Robots Under Constant Time Delay</em>. Each statement of the paper was transcribed as "
+        "printed, derived again from first principles (sympy) or simulated (casadi), and given a verdict "
+        f"with its evidence. Made by <code>teleop-analysis report</code>.</p><nav><ol>{nav}</ol></nav></header>"
+        f"<main>{body}</main>" + _IMAGE_CHECK_SCRIPT,
+    )
+    target = outdir / "index.html"
+    target.write_text(page, encoding="utf-8")
+    return target
+
+
+def check_page(page: Path | str) -> list[str]:
+    """Return the problems of an HTML page: broken local links and images, and every external reference.
+
+    Parameters
+    ----------
+    page : path-like
+        The HTML file.
+
+    Returns
+    -------
+    list of str
+        One line per problem (empty when none): an ``src``/``href`` whose local file does not exist, an
+        in-page ``#anchor`` with no element of that id, and every reference that would load or lead
+        outside (``http:``, ``https:``, protocol-relative ``//``, CSS ``url(http...)``/``@import``).
+        ``data:`` URIs are local and accepted.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `page` does not exist.
+    """
+    page = Path(page)
+    text = page.read_text(encoding="utf-8")
+    parser = _LinkParser()
+    parser.feed(text)
+    problems = []
+    for tag, attr, value in parser.refs:
+        url = value.strip()
+        parts = urlsplit(url)
+        if parts.scheme == "data" or url.startswith("javascript:void"):
+            continue
+        if parts.scheme in ("http", "https", "ftp") or url.startswith("//"):
+            problems.append(f"external reference <{tag} {attr}={url!r}>")
+            continue
+        if parts.scheme and parts.scheme not in ("file",):
+            problems.append(f"unsupported scheme in <{tag} {attr}={url!r}>")
+            continue
+        if not parts.path:
+            if parts.fragment and parts.fragment not in parser.ids:
+                problems.append(f"broken anchor <{tag} {attr}={url!r}>: no element with that id")
+            continue
+        target = (page.parent / unquote(parts.path)).resolve()
+        if not target.exists():
+            problems.append(f"broken link <{tag} {attr}={url!r}>: {target} does not exist")
+    for m in re.finditer(r"(?:url\(\s*['\"]?|@import\s+['\"])((?:https?:)?//[^'\")\s]+)", text):
+        problems.append(f"external reference in CSS: {m.group(1)}")
+    return problems
+
+
+# --------------------------------------------------------------------------------------------- helpers
+
+_OFFLINE_TEMPLATE = """{%- extends 'index.html.j2' -%}
+{% block html_head_js %}{% endblock html_head_js %}
+{% block jupyter_widgets %}{% endblock jupyter_widgets %}
+{% block html_head_js_mathjax %}{% endblock html_head_js_mathjax %}
+{% block html_head_js_mermaidjs %}{% endblock html_head_js_mermaidjs %}
+"""
+
+_CSS = """
+body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,"DejaVu Sans",sans-serif;max-width:60rem;margin:0 auto;
+padding:1rem 1.5rem;line-height:1.45;color:#1b1b1b}
+h1{font-size:1.5rem}h2{border-bottom:1px solid #ccc;padding-bottom:.2rem;margin-top:2.2rem}h3{font-size:1.05rem}
+code,pre{font-family:"DejaVu Sans Mono",Menlo,Consolas,monospace;font-size:.85em}
+pre{background:#f6f6f6;padding:.6rem;overflow-x:auto;white-space:pre-wrap}
+table{border-collapse:collapse;margin:.5rem 0;font-size:.9rem}td,th{border:1px solid #ccc;padding:.25rem .5rem;
+vertical-align:top;text-align:left}th{background:#f0f0f0}
+.verdict{font-weight:600;padding:0 .35rem;border-radius:.25rem;white-space:nowrap}
+.v-verified{background:#d8f0d8}.v-refuted{background:#f6d0d0}.v-conditional{background:#fbe8c0}
+.v-numerically-supported{background:#d6e6f8}.v-undecided{background:#e4e4e4}
+.claim{border-left:4px solid #ccc;padding:.1rem .9rem;margin:1rem 0}
+.claim.v-verified{border-color:#5a5}.claim.v-refuted{border-color:#c44}.claim.v-conditional{border-color:#d90}
+.claim.v-numerically-supported{border-color:#47c}.claim.v-undecided{border-color:#999}
+.claim{background:none}.claim h3 a{color:inherit;text-decoration:none}
+figure{margin:1.2rem 0;padding:.6rem;border:1px solid #e2e2e2;max-width:44rem}figure img{max-width:100%;height:auto}
+figcaption{font-size:.9rem;margin-top:.4rem}
+math[display="block"]{margin:.4rem 0}.eq{margin:.8rem 0;overflow-x:auto}
+mtable.bmatrix,mtable.pmatrix,mtable.vmatrix{padding:.1em .4em;margin:0 .15em}
+mtable.bmatrix{background:linear-gradient(currentColor,currentColor) left top/1px 100% no-repeat,
+linear-gradient(currentColor,currentColor) left top/.3em 1px no-repeat,
+linear-gradient(currentColor,currentColor) left bottom/.3em 1px no-repeat,
+linear-gradient(currentColor,currentColor) right top/1px 100% no-repeat,
+linear-gradient(currentColor,currentColor) right top/.3em 1px no-repeat,
+linear-gradient(currentColor,currentColor) right bottom/.3em 1px no-repeat}
+mtable.pmatrix{border-left:1px solid;border-right:1px solid;border-radius:.6em/50%}
+mtable.vmatrix{border-left:1px solid;border-right:1px solid}.eq .note{font-size:.85rem;color:#555}
+.failed{color:#b00;font-weight:600}#image-check{font-size:.85rem;color:#555}
+"""
+
+# Runs in the reader's browser (no network): counts images that failed to load and says so on the page, so a
+# headless browser's DOM dump shows it too (tests/test_html_report.py reads it).
+_IMAGE_CHECK_SCRIPT = """<footer><p id="image-check" data-status="pending">Image check: pending.</p></footer>
+<script>
+window.addEventListener("load", function () {
+  var imgs = Array.prototype.slice.call(document.images);
+  var broken = imgs.filter(function (im) { return !(im.complete && im.naturalWidth > 0); });
+  var p = document.getElementById("image-check");
+  p.setAttribute("data-status", broken.length ? "broken" : "ok");
+  p.setAttribute("data-images", String(imgs.length));
+  p.setAttribute("data-broken", String(broken.length));
+  p.textContent = "Image check: " + (imgs.length - broken.length) + " of " + imgs.length + " images loaded" +
+    (broken.length ? "; broken: " + broken.map(function (im) { return im.getAttribute("src"); }).join(", ") : ".");
+});
+</script>"""
+
+
+def _shell(title: str, body: str) -> str:
+    return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+            f'<meta name="viewport" content="width=device-width, initial-scale=1">\n<title>{html.escape(title)}</title>\n'
+            f"<style>{_CSS}</style>\n</head>\n<body>\n{body}\n</body>\n</html>\n")
+
+
+def _first_number(tag: str) -> float:
+    m = re.search(r"\d+(\.\d+)?", tag)
+    return float(m.group()) if m else 1e9
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text[:400]}"
+
+
+def _verdict(v: Verdict) -> str:
+    return f'<span class="verdict v-{v.value}">{v.value}</span>'
+
+
+def _anchor(claim_id: str) -> str:
+    return "claim-" + re.sub(r"[^a-z0-9]+", "-", claim_id)
+
+
+def _summary(ledger: Ledger, outdir: Path, notebooks: list[NotebookPage]) -> str:
+    counts = ledger.counts()
+    rows = "".join(f"<tr><td>{_verdict(Verdict(k))}</td><td>{n}</td></tr>" for k, n in counts.items())
+    n_fig = len(_figure_files(outdir))
+    failed = [nb for nb in notebooks if nb.error]
+    nb_line = (f"{len(notebooks)} notebooks executed" +
+               (f', <span class="failed">{len(failed)} failed</span>' if failed else ", every one ran"))
+    return (f"<p>{len(ledger)} claims; {n_fig} figures; {nb_line}.</p>"
+            f"<table><tr><th>verdict</th><th>claims</th></tr>{rows}"
+            f"<tr><th>total</th><th>{len(ledger)}</th></tr></table>"
+            "<p>Verdicts: <em>verified</em> proved as printed; <em>refuted</em> false as printed (the correct form "
+            "is given); <em>conditional</em> true only under the listed conditions; <em>numerically-supported</em> "
+            "confirmed numerically to a stated tolerance, not proved; <em>undecided</em> neither.</p>")
+
+
+def _ledger_section(ledger: Ledger) -> str:
+    printed = {eq.number: eq for eq in printed_equations()}
+    rows = "".join(
+        f'<tr><td><a href="#{_anchor(c.id)}"><code>{html.escape(c.id)}</code></a></td>'
+        f"<td>{html.escape(c.equation)}</td><td>{_verdict(c.verdict)}</td><td>{html.escape(c.statement)}</td></tr>"
+        for c in ledger)
+    table = f"<table><tr><th>id</th><th>equation</th><th>verdict</th><th>statement</th></tr>{rows}</table>"
+    return table + "".join(_claim_block(c, printed) for c in ledger)
+
+
+def _claim_block(c: Claim, printed: dict) -> str:
+    parts = [f'<article class="claim v-{c.verdict.value}" id="{_anchor(c.id)}">',
+             f"<h3><code>{html.escape(c.id)}</code> {html.escape(c.equation)}: {_verdict(c.verdict)}</h3>",
+             f"<p><strong>Paper:</strong> {html.escape(c.statement)}</p>"]
+    numbers = re.findall(r"\((\d+)\)", c.equation)
+    lo_hi = re.fullmatch(r"\s*\((\d+)\)\s*-\s*\((\d+)\)\s*", c.equation)
+    if lo_hi:
+        numbers = [str(n) for n in range(int(lo_hi.group(1)), int(lo_hi.group(2)) + 1)]
+    shown = [printed[n] for n in numbers if n in printed]
+    if shown:
+        parts.append("<details><summary>As printed</summary>" +
+                     "".join(f'<div class="eq">({html.escape(eq.number)}) {latex_to_mathml(eq.latex)}</div>'
+                             for eq in shown) + "</details>")
+    if c.conditions:
+        parts.append("<p><strong>Conditions:</strong></p><ul>" +
+                     "".join(f"<li>{html.escape(x)}</li>" for x in c.conditions) + "</ul>")
+    if c.correct_form:
+        parts.append(f"<p><strong>Correct form:</strong> {html.escape(c.correct_form)}</p>")
+    parts.append(f"<p><strong>Evidence:</strong> {html.escape(c.evidence)}</p></article>")
+    return "".join(parts)
+
+
+def _equations_section() -> str:
+    eqs = printed_equations()
+    if not eqs:
+        return "<p>No printed equations are transcribed yet.</p>"
+    out = ["<p>Transcribed exactly as the paper prints them (typos included); the ledger compares each with "
+           "the form derived from first principles.</p>"]
+    for eq in eqs:
+        note = f'<div class="note">{html.escape(eq.note)}</div>' if eq.note else ""
+        out.append(f'<div class="eq" id="eq-{re.sub(r"[^A-Za-z0-9]+", "-", eq.number)}">'
+                   f"<strong>({html.escape(eq.number)})</strong>{latex_to_mathml(eq.latex)}{note}</div>")
+    return "".join(out)
+
+
+def _figure_files(outdir: Path) -> list[Path]:
+    figdir = outdir / "figures"
+    if not figdir.is_dir():
+        return []
+    return sorted(list(figdir.glob("*.png")) + list(figdir.glob("*.gif")))
+
+
+def _figures_section(outdir: Path) -> str:
+    files = _figure_files(outdir)
+    if not files:
+        return "<p>No figures were drawn.</p>"
+    captions_file = outdir / "figures" / "captions.json"
+    captions = json.loads(captions_file.read_text(encoding="utf-8")) if captions_file.exists() else {}
+    order = {name: i for i, name in enumerate(captions)}  # captions.json lists names sorted; keep that order
+    files.sort(key=lambda p: (order.get(p.stem, len(order)), p.stem, p.suffix))
+    out = []
+    for f in files:
+        caption = captions.get(f.stem, "")
+        rel = f"figures/{f.name}"
+        pdf = f.with_suffix(".pdf")
+        link = f' <a href="figures/{pdf.name}">PDF</a>' if pdf.exists() else ""
+        kind = " (animation)" if f.suffix == ".gif" else ""
+        out.append(f'<figure id="fig-{html.escape(f.stem)}"><img src="{html.escape(rel)}" '
+                   f'alt="{html.escape(caption or f.stem)}" loading="eager">'
+                   f"<figcaption><strong>{html.escape(f.stem)}</strong>{kind}. {html.escape(caption)}"
+                   f"{link}</figcaption></figure>")
+    return "".join(out)
+
+
+def _notebooks_section(outdir: Path, notebooks: list[NotebookPage]) -> str:
+    if not notebooks:
+        return "<p>No notebooks were executed for this report.</p>"
+    rows = []
+    for nb in notebooks:
+        rel = os.path.relpath(nb.html, outdir)
+        status = (f'<span class="failed">failed: {html.escape(nb.error)}</span>' if nb.error else "ran")
+        rows.append(f'<tr><td><a href="{html.escape(rel)}">{html.escape(nb.source.stem)}</a></td>'
+                    f"<td>{status}</td></tr>")
+    return ("<p>Each notebook was executed afresh (headless) for this report and rendered as a page.</p>"
+            f"<table><tr><th>notebook</th><th>execution</th></tr>{''.join(rows)}</table>")
+
+
+def _scenario_section(scenario: Path | str | None) -> str:
+    if scenario is None or not Path(scenario).is_file():
+        return "<p>No scenario file was given.</p>"
+    scenario = Path(scenario)
+    return (f"<p>The scenario of the Section V run, <code>{html.escape(scenario.name)}</code>, verbatim:</p>"
+            f"<pre>{html.escape(scenario.read_text(encoding='utf-8'))}</pre>")
+
+
+def _environment_section() -> str:
+    rows = "".join(f"<tr><td>{html.escape(n)}</td><td><code>{html.escape(r)}</code></td><td>{html.escape(v)}</td></tr>"
+                   for n, r, v in dependency_versions())
+    return ("<p>Python and every dependency the project declares, as installed where this report was built.</p>"
+            f"<table><tr><th>package</th><th>requirement</th><th>installed</th></tr>{rows}</table>")
+
+
+def _export_notebook(nb, title: str) -> str:
+    import jinja2
+    from nbconvert import HTMLExporter
+
+    exporter = HTMLExporter(template_name="lab", extra_loaders=[jinja2.DictLoader({"offline.html.j2": _OFFLINE_TEMPLATE})],
+                            template_file="offline.html.j2", embed_images=True, exclude_anchor_links=True)
+    nb.metadata.pop("widgets", None)  # widget state would need the CDN widget manager to show
+    body, _ = exporter.from_notebook_node(nb, resources={"metadata": {"name": title}})
+    body = _MARKDOWN_DIV.sub(lambda m: m.group(1) + _math_to_mathml(m.group(2)) + m.group(3), body)
+    return _strip_external(body)
+
+
+_MARKDOWN_DIV = re.compile(r'(<div class="[^"]*jp-MarkdownOutput[^"]*"[^>]*>)(.*?)(</div>)', re.S)
+_DISPLAY_MATH = re.compile(r"\$\$(.+?)\$\$", re.S)
+_INLINE_MATH = re.compile(r"(?<![\\$])\$([^$\n]+?)\$(?!\$)")
+
+
+def _math_to_mathml(fragment: str) -> str:
+    fragment = _DISPLAY_MATH.sub(lambda m: latex_to_mathml(html.unescape(m.group(1)), True), fragment)
+    return _INLINE_MATH.sub(lambda m: latex_to_mathml(html.unescape(m.group(1)), False), fragment)
+
+
+def _strip_external(page: str) -> str:
+    """Drop any script or stylesheet that would load from outside (a template change must not add one)."""
+    page = re.sub(r"<script[^>]*\ssrc=[\"'](?:https?:)?//[^>]*>\s*</script>", "", page)
+    page = re.sub(r"<link[^>]*\shref=[\"'](?:https?:)?//[^>]*>", "", page)
+    return page
+
+
+class _LinkParser(HTMLParser):
+    """Collect every (tag, attribute, url) that loads or links something, and every element id."""
+
+    _ATTRS = {"src", "href", "poster"}
+
+    def __init__(self) -> None:
+        super().__init__(convert_charrefs=True)
+        self.refs: list[tuple[str, str, str]] = []
+        self.ids: set[str] = set()
+
+    def handle_starttag(self, tag, attrs):
+        for name, value in attrs:
+            if name == "id" and value:
+                self.ids.add(value)
+            if value is not None and (name in self._ATTRS or (name == "data" and tag == "object")):
+                self.refs.append((tag, name, value))
+            if name == "srcset" and value:
+                for item in value.split(","):
+                    if item.strip():
+                        self.refs.append((tag, name, item.strip().split()[0]))
+
+    handle_startendtag = handle_starttag
