@@ -1,0 +1,324 @@
+"""Method of steps for the delayed network (25)-(27) and its nonlinear form, in casadi.
+
+Layout. The grid has step ``h`` dividing every delay, so each delay is ``m h`` and every breakpoint of the
+solution lies on the grid. One step of the method is a casadi ``Function`` generated from the sympy model;
+``mapaccum`` lifts it over one delay interval of ``L`` steps (``L h`` the smallest positive delay), whose
+delayed inputs all lie in earlier intervals and are passed in as stored columns (no shift register is
+copied). A Python loop, or a casadi graph of nested calls (`horizon_function`, for sweeps and sensitivities),
+chains the intervals.
+
+Delayed values between grid points (RK4's half steps, the Gauss nodes) come from the cubic Hermite
+interpolant of the stored values and derivatives, accurate to O(h^4), so the measured order is 4. Each step
+also returns the derivative at its end point (first-same-as-last for RK4), which is what the interpolant
+needs. The history for ``t <= 0`` is constant, with zero derivative.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+import sympy as sp
+
+from ..codegen import casadi_function
+from ..model.nonlinear_network import DelayedNetworkModel
+from .settings import RK4_STABILITY_LIMIT, Settings
+
+__all__ = ["SimulationDivergedError", "Plan", "build_plan", "choose_step", "stiffness_rate"]
+
+_SQ3 = math.sqrt(3.0)
+_GAUSS_C = (0.5 - _SQ3 / 6, 0.5 + _SQ3 / 6)
+_GAUSS_A = ((0.25, 0.25 - _SQ3 / 6), (0.25 + _SQ3 / 6, 0.25))
+
+
+class SimulationDivergedError(ValueError):
+    """The simulation left the range of finite, bounded states; the message says when and in which node."""
+
+
+def stiffness_rate(model: DelayedNetworkModel) -> float:
+    """The fastest instantaneous rate of the network, ``max_k (sum_j K_kj + K^o_k)`` in 1/s.
+
+    Parameters
+    ----------
+    model : DelayedNetworkModel
+        The network's model.
+
+    Returns
+    -------
+    float
+        At the formation of the paper's graph this is ``(N + 1) K``, eq. (26) of Palafox & Spong: the
+        undelayed part of (25)-(27) is diagonal with these rates.
+    """
+    g = model.network.graph
+    return max(sum(gain for _, gain, _ in g.neighbours(k)) + g.anchors.get(k, 0.0) for k in g.names)
+
+
+def choose_step(delays, wanted: float = 0.01) -> float:
+    """The largest step <= `wanted` that divides every positive delay (to 1e-9 relative).
+
+    Parameters
+    ----------
+    delays : iterable of float
+        The network's delays in s (zeros ignored).
+    wanted : float
+        Upper bound on the step in s, > 0.
+
+    Returns
+    -------
+    float
+        ``T_min / n`` for the smallest whole ``n`` that works; `wanted` if no delay is positive.
+
+    Raises
+    ------
+    ValueError
+        If no such step >= 1e-6 * `wanted` exists (delays with no common divisor on a usable grid).
+
+    Notes
+    -----
+    The method of steps for (25)-(27) of Palafox & Spong needs the delays on the grid.
+    """
+    delays = [float(t) for t in delays if t > 0]
+    if not delays:
+        return float(wanted)
+    tmin = min(delays)
+    n = max(1, math.ceil(tmin / wanted - 1e-9))
+    while n < 10**6:
+        h = tmin / n
+        if all(_divides(h, t) for t in delays):
+            return h
+        n += 1
+    raise ValueError(f"settings.step: no step <= {wanted} s divides every delay {sorted(set(delays))}")
+
+
+@dataclass
+class Plan:
+    """A built simulation: the casadi functions of one model and one grid (see `build_plan`).
+
+    Attributes
+    ----------
+    model : DelayedNetworkModel
+    settings : Settings
+    h : float
+        The step (s).
+    method : str
+        ``"rk4"`` or ``"gauss2"``, as chosen.
+    groups : list of (int, ndarray)
+        Per distinct positive delay ``m h``: ``m`` and the state indices delayed by it.
+    L : int
+        Steps per interval (the smallest ``m``, or a chunk when no delay is positive).
+    f : casadi.Function
+        ``rhs(x, z_m..., w, p) -> xdot``.
+    step : casadi.Function
+        ``step(x, xdot, hist, w, p) -> (x_next, xdot_next)``.
+    interval : casadi.Function
+        `step` lifted by ``mapaccum`` over `L` steps.
+    post : casadi.Function
+        ``post(x, z_m..., w, p) -> (outputs, coupling)`` at one grid point.
+    info : dict
+        What was chosen and why, and the build time.
+    """
+
+    model: DelayedNetworkModel
+    settings: Settings
+    h: float
+    method: str
+    groups: list
+    L: int
+    f: ca.Function
+    step: ca.Function
+    interval: ca.Function
+    post: ca.Function
+    info: dict
+
+    @property
+    def n_x(self) -> int:
+        """Number of state components."""
+        return len(self.model.state)
+
+    @property
+    def history_columns(self) -> int:
+        """Stored columns before t = 0 (the largest delay in steps)."""
+        return max((m for m, _ in self.groups), default=0)
+
+    def stage_times(self, n0: int, count: int) -> np.ndarray:
+        """The exogenous inputs at the stage times of steps ``n0 .. n0 + count - 1``: shape (3 n_w, count)."""
+        c = (0.5, 0.5) if self.method == "rk4" else _GAUSS_C
+        t0 = (n0 + np.arange(count)) * self.h
+        w = [self.model.exogenous_values(t0 + ci * self.h) for ci in (c[0], c[1], 1.0)]
+        return np.vstack(w)
+
+    def history_block(self, X: np.ndarray, F: np.ndarray, n0: int, count: int) -> np.ndarray:
+        """The delayed inputs of steps ``n0 .. n0 + count - 1`` from stored columns ``X, F`` (history first).
+
+        Column ``H + n`` of ``X``/``F`` holds time ``n h`` (``H`` = `history_columns`). The derivative at
+        ``t = 0`` seen from the history side is the history's (zero for a constant history).
+        """
+        H = self.history_columns
+        rows = []
+        for m, idx in self.groups:
+            a = H + n0 - m
+            xa, fa = X[idx, a:a + count], F[idx, a:a + count]
+            xb, fb = X[idx, a + 1:a + 1 + count], F[idx, a + 1:a + 1 + count]
+            k0 = m - 1 - n0  # the column of fb that is t = 0, seen from the history side
+            if 0 <= k0 < count:
+                fb[:, k0] = 0.0  # fancy indexing above made a copy: F itself is untouched
+            rows.extend((xa, fa, xb, fb))
+        return np.vstack(rows) if rows else np.zeros((0, count))
+
+
+def build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
+    """Generate the casadi functions for `model` on the grid of `settings` (cached per model and settings).
+
+    Parameters
+    ----------
+    model : DelayedNetworkModel
+        The network's sympy DDE.
+    settings : Settings
+        Step, method, tolerances.
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    ValueError
+        If the step does not divide a delay (unless ``settings.choose_step``), is larger than the smallest
+        positive delay, or makes explicit RK4 unstable (the message gives the largest stable step).
+
+    Notes
+    -----
+    The method of steps for eqs. (25)-(27) of Palafox & Spong and the nonlinear network built on them.
+    """
+    return _build_plan(model, settings)
+
+
+@lru_cache(maxsize=16)
+def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
+    t_start = time.perf_counter()
+    info: dict = {}
+    delays = sorted({T for _, T in model.delayed.values()})
+    positive = [T for T in delays if T > 0]
+    h = settings.step
+    if h is None:
+        h = choose_step(positive)
+        info["step_chosen"] = f"step {h:.6g} s: the largest <= 0.01 s dividing every delay"
+    if positive and h > min(positive) * (1 + 1e-9):
+        raise ValueError(f"settings.step = {h} s is larger than the smallest delay {min(positive)} s: the "
+                         "method of steps needs every delayed value from an earlier interval")
+    bad = [T for T in positive if not _divides(h, T)]
+    if bad:
+        if not settings.choose_step:
+            raise ValueError(f"settings.step = {h} s does not divide the delay(s) {bad} s: the delay breakpoints "
+                             "must lie on the grid (choose a step T/n, or set choose_step = true)")
+        new = choose_step(positive, h)
+        info["step_chosen"] = f"step {new:.6g} s instead of {h:.6g} s, so that it divides every delay {positive}"
+        h = new
+    if settings.horizon < h * (1 - 1e-12):
+        raise ValueError(f"settings.horizon = {settings.horizon} s is shorter than one step ({h} s)")
+    rate = stiffness_rate(model)
+    method = settings.method
+    if method == "auto":
+        method = "gauss2" if h * rate > settings.stiffness_switch else "rk4"
+        info["method_chosen"] = (f"{method}: h * rate = {h * rate:.3g} with the fastest rate {rate:.4g} 1/s "
+                                 f"({'above' if method == 'gauss2' else 'at most'} {settings.stiffness_switch})")
+    elif method == "rk4" and h * rate > RK4_STABILITY_LIMIT:
+        raise ValueError(f"settings.step = {h} s makes explicit RK4 unstable: the fastest node's rate is {rate:.4g} "
+                         f"1/s and h * rate must stay below {RK4_STABILITY_LIMIT}, so h < "
+                         f"{RK4_STABILITY_LIMIT / rate:.4g} s; or use method = 'gauss2' (A-stable)")
+    state = model.state
+    index = {s: i for i, s in enumerate(state)}
+    by_m: dict[int, set] = {}
+    for c, (s, T) in model.delayed.items():
+        m = int(round(T / h))
+        if m > 0:
+            by_m.setdefault(m, set()).add(index[s])
+    groups = [(m, np.array(sorted(by_m[m]), dtype=int)) for m in sorted(by_m)]
+    zsyms = {m: [sp.Symbol(f"z{m}_{i}", real=True) for i in idx] for m, idx in groups}
+    pos = {m: {int(i): zsyms[m][k] for k, i in enumerate(idx)} for m, idx in groups}
+    sub = {}
+    for c, (s, T) in model.delayed.items():
+        m = int(round(T / h))
+        sub[c] = s if m == 0 else pos[m][index[s]]
+    rhs = model.rhs.xreplace(sub)
+    inputs = [("x", state)] + [(f"z{m}", zsyms[m]) for m, _ in groups] + \
+             [("w", list(model.exogenous)), ("p", list(model.parameters))]
+    f = casadi_function("rhs", inputs, [("xdot", rhs)])
+    outputs = sp.Matrix([e for k in model.network.graph.names for e in model.outputs[k]])
+    post = casadi_function("post", inputs, [("outputs", outputs), ("coupling", model.coupling.xreplace(sub))])
+    L = min((m for m, _ in groups), default=max(1, min(200, math.ceil(settings.horizon / h))))
+    step = _rk4_step(f, groups, len(state), len(model.exogenous), h) if method == "rk4" else \
+        _gauss_step(f, groups, len(state), len(model.exogenous), h, settings)
+    interval = step.mapaccum("interval", L, 2)
+    info.update(method=method, step=h, steps_per_interval=L, fastest_rate=rate,
+                build_seconds=time.perf_counter() - t_start)
+    return Plan(model, settings, h, method, groups, L, f, step, interval, post, info)
+
+
+def _hermite(xa, fa, xb, fb, theta, h):
+    """Cubic Hermite on one step at ``t_a + theta h``: O(h^4) from two values and two derivatives."""
+    t2, t3 = theta * theta, theta ** 3
+    return ((2 * t3 - 3 * t2 + 1) * xa + (t3 - 2 * t2 + theta) * h * fa + (-2 * t3 + 3 * t2) * xb
+            + (t3 - t2) * h * fb)
+
+
+def _split_hist(hist, groups):
+    out, k = [], 0
+    for _, idx in groups:
+        n = len(idx)
+        out.append(tuple(hist[k + j * n:k + (j + 1) * n] for j in range(4)))
+        k += 4 * n
+    return out
+
+
+def _rk4_step(f, groups, n_x, n_w, h):
+    x, fx = ca.SX.sym("x", n_x), ca.SX.sym("xdot", n_x)
+    hist = ca.SX.sym("hist", sum(4 * len(i) for _, i in groups))
+    w = ca.SX.sym("w", 3 * n_w)
+    p = ca.SX.sym("p", f.size1_in(f.n_in() - 1))
+    parts = _split_hist(hist, groups)
+    zmid = [_hermite(*pt, 0.5, h) for pt in parts]
+    zend = [pt[2] for pt in parts]
+    wmid, wend = w[n_w:2 * n_w], w[2 * n_w:]
+    k1 = fx
+    k2 = f(x + h / 2 * k1, *zmid, wmid, p)
+    k3 = f(x + h / 2 * k2, *zmid, wmid, p)
+    k4 = f(x + h * k3, *zend, wend, p)
+    x1 = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    f1 = f(x1, *zend, wend, p)
+    return ca.Function("rk4_step", [x, fx, hist, w, p], [x1, f1], ["x", "xdot", "hist", "w", "p"],
+                       ["x_next", "xdot_next"])
+
+
+def _gauss_step(f, groups, n_x, n_w, h, settings):
+    x, fx = ca.MX.sym("x", n_x), ca.MX.sym("xdot", n_x)
+    hist = ca.MX.sym("hist", sum(4 * len(i) for _, i in groups))
+    w = ca.MX.sym("w", 3 * n_w)
+    p = ca.MX.sym("p", f.size1_in(f.n_in() - 1))
+    kk = ca.MX.sym("K", 2 * n_x)
+    parts = _split_hist(hist, groups)
+    k1, k2 = kk[:n_x], kk[n_x:]
+    res = []
+    for i, ci in enumerate(_GAUSS_C):
+        zi = [_hermite(*pt, ci, h) for pt in parts]
+        xi = x + h * (_GAUSS_A[i][0] * k1 + _GAUSS_A[i][1] * k2)
+        res.append(kk[i * n_x:(i + 1) * n_x] - f(xi, *zi, w[i * n_w:(i + 1) * n_w], p))
+    g = ca.Function("gauss_residual", [kk, x, hist, w, p], [ca.vertcat(*res)])
+    solver = ca.rootfinder("gauss_stages", "newton", g, {"abstol": settings.newton_tol,
+                                                         "max_iter": settings.newton_max_iter,
+                                                         "error_on_fail": True})
+    kstar = solver(ca.vertcat(fx, fx), x, hist, w, p)
+    x1 = x + h * 0.5 * (kstar[:n_x] + kstar[n_x:])
+    zend = [pt[2] for pt in parts]
+    f1 = f(x1, *zend, w[2 * n_w:], p)
+    return ca.Function("gauss2_step", [x, fx, hist, w, p], [x1, f1], ["x", "xdot", "hist", "w", "p"],
+                       ["x_next", "xdot_next"])
+
+
+def _divides(h: float, T: float) -> bool:
+    n = T / h
+    return abs(n - round(n)) <= 1e-9 * max(1.0, n)

@@ -1,0 +1,94 @@
+"""Exact solution of the linear network (25)-(27) with a constant history, by matrix exponentials.
+
+With every delay a multiple ``m tau`` of a base ``tau``, the solution on segment ``k`` (``t = k tau + s``,
+``0 <= s <= tau``) obeys ``Y_k' = A_0 Y_k + sum_T A_T Y_{k - m_T}``, with ``Y_j = q(0)`` for ``j < 0``. The stack
+``(Y_0, ..., Y_k, q(0))`` is a linear ODE with a constant block lower-triangular matrix, solved exactly by
+``expm``, segment after segment (each segment's start is the previous one's end). Independent of the casadi
+simulator: numpy/scipy only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import expm
+
+from ..graph import Graph
+
+__all__ = ["linear_exact"]
+
+
+def linear_exact(graph: Graph, q0, t_end: float, samples_per_segment: int = 10, tau: float | None = None):
+    """The exact solution of one coordinate of (25)-(27) with constant history ``q(t) = q0`` for ``t <= 0``.
+
+    Parameters
+    ----------
+    graph : Graph
+        The network; its positive delays must be whole multiples of `tau`.
+    q0 : array_like, shape (n,)
+        Initial (and historical) value of each node's coordinate, in graph order, m.
+    t_end : float
+        Final time, s (> 0). The cost grows as the cube of ``n t_end / tau``: keep it to some tens of segments.
+    samples_per_segment : int
+        Output points per segment of length `tau` (>= 1).
+    tau : float, optional
+        The base segment length, s; default the smallest positive delay.
+
+    Returns
+    -------
+    times : ndarray, shape (n_t,)
+        ``0, tau/P, 2 tau/P, ...`` up to the first time >= `t_end`.
+    q : ndarray, shape (n_t, n)
+        The solution, exact up to the round-off of ``expm`` and of the products (about 1e-13 relative here).
+
+    Raises
+    ------
+    ValueError
+        If a delay is zero or not a multiple of `tau`, or the sizes disagree.
+
+    Notes
+    -----
+    The method of steps for eqs. (25)-(27) of Palafox & Spong, done with matrix exponentials.
+    """
+    a0, delayed = graph.linear_matrices()
+    n = a0.shape[0]
+    q0 = np.asarray(q0, dtype=float).reshape(-1)
+    if q0.shape != (n,):
+        raise ValueError(f"q0 must have one value per node ({n}), got shape {q0.shape}")
+    if any(T == 0 for T, _ in delayed):
+        raise ValueError("graph: linear_exact needs every delay > 0 (a zero delay is an ODE: use expm directly)")
+    tau = min(T for T, _ in delayed) if tau is None else float(tau)
+    mats = []
+    for T, A in delayed:
+        m = T / tau
+        if abs(m - round(m)) > 1e-9 * max(1.0, m):
+            raise ValueError(f"graph: delay {T} s is not a multiple of tau = {tau} s")
+        mats.append((int(round(m)), A))
+    P = int(samples_per_segment)
+    if P < 1:
+        raise ValueError("samples_per_segment must be >= 1")
+    n_seg = max(1, math.ceil(t_end / tau - 1e-9))
+    segments: list[np.ndarray] = []  # values at the P + 1 sample points of each finished segment
+    starts = [q0]
+    for k in range(n_seg):
+        size = (k + 1) * n
+        M = np.zeros((size + n, size + n))
+        for j in range(k + 1):
+            M[j * n:(j + 1) * n, j * n:(j + 1) * n] = a0
+            for m, A in mats:
+                src = j - m
+                col = slice(size, size + n) if src < 0 else slice(src * n, (src + 1) * n)
+                M[j * n:(j + 1) * n, col] += A
+        E = expm(M * (tau / P))
+        z = np.concatenate(starts + [q0])
+        vals = [z[k * n:(k + 1) * n].copy()]
+        for _ in range(P):
+            z = E @ z
+            vals.append(z[k * n:(k + 1) * n].copy())
+        segments.append(np.array(vals))
+        starts = [seg[-1] for seg in segments]
+        starts = [q0] + starts
+    q = np.vstack([segments[0]] + [s[1:] for s in segments[1:]])
+    times = np.arange(q.shape[0]) * (tau / P)
+    return times, q

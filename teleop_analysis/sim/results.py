@@ -1,0 +1,119 @@
+"""Simulation results as plain named data, saved to ``.npz`` with the scenario that made them."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["Results"]
+
+
+@dataclass
+class Results:
+    """A simulated run of a network (returned by `teleop_analysis.sim.simulate`).
+
+    Attributes
+    ----------
+    times : ndarray, shape (n_t,)
+        The grid, s, from 0.
+    state : ndarray, shape (n_t, n_x)
+        Every state component; columns named by `labels` (``"<node>.<x|y|phi>"``).
+    labels : tuple of str
+        The state components' names.
+    nodes : tuple of str
+        Node names, in graph order.
+    outputs : dict of str to ndarray (n_t, 2)
+        Each node's output ``q_k`` (its controlled point), m.
+    coupling : ndarray, shape (n_t, 2)
+        ``K (q_f(t - T) - q_m)`` at the master, m/s: the synchronisation error rendered as force feedback.
+    level, method : str
+        Model level and integration method used.
+    scenario : str
+        The TOML text of the network ('' if built in code), with `overrides`.
+    overrides : tuple of str
+    settings : dict
+        The `Settings` used.
+    info : dict
+        What was chosen for the user (step, method) and timings (s).
+    """
+
+    times: np.ndarray
+    state: np.ndarray
+    labels: tuple
+    nodes: tuple
+    outputs: dict
+    coupling: np.ndarray
+    level: str
+    method: str
+    scenario: str = ""
+    overrides: tuple = ()
+    settings: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+    def node_state(self, name: str) -> np.ndarray:
+        """The state columns of node `name`, shape (n_t, 2 or 3)."""
+        if name not in self.nodes:
+            raise ValueError(f"node: unknown node {name!r}; nodes are {list(self.nodes)}")
+        cols = [i for i, lab in enumerate(self.labels) if lab.split(".")[0] == name]
+        return self.state[:, cols]
+
+    def save(self, path: str | Path) -> Path:
+        """Write everything to an ``.npz`` file (no pickles, no timings: deterministic); return the path.
+
+        Parameters
+        ----------
+        path : str or Path
+            Target file; ``.npz`` is appended if missing.
+        """
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_suffix(".npz")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays = {"times": self.times, "state": self.state, "coupling": self.coupling,
+                  "labels": np.array(self.labels, dtype=str), "nodes": np.array(self.nodes, dtype=str),
+                  "scenario": np.array(self.scenario), "overrides": np.array(list(self.overrides), dtype=str),
+                  "meta": np.array(json.dumps({"level": self.level, "method": self.method,
+                                               "settings": self.settings, "info": _jsonable(self.info)},
+                                              sort_keys=True))}
+        for k, v in self.outputs.items():
+            arrays[f"output.{k}"] = v
+        with open(path, "wb") as fh:
+            np.savez(fh, **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Results":
+        """Read results written by `save`.
+
+        Parameters
+        ----------
+        path : str or Path
+            The ``.npz`` file.
+
+        Returns
+        -------
+        Results
+        """
+        with np.load(Path(path), allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            nodes = tuple(str(n) for n in z["nodes"])
+            return cls(times=z["times"], state=z["state"], labels=tuple(str(s) for s in z["labels"]), nodes=nodes,
+                       outputs={n: z[f"output.{n}"] for n in nodes}, coupling=z["coupling"],
+                       level=meta["level"], method=meta["method"], scenario=str(z["scenario"]),
+                       overrides=tuple(str(s) for s in z["overrides"]), settings=meta["settings"],
+                       info=meta["info"])
+
+
+def _jsonable(d):
+    """Plain values only; timings are left out so that the same run writes byte-identical files."""
+    out = {}
+    for k, v in d.items():
+        if "seconds" in k:
+            continue
+        if isinstance(v, (np.floating, np.integer)):
+            v = v.item()
+        out[k] = v if isinstance(v, (str, int, float, bool, type(None), list)) else str(v)
+    return out

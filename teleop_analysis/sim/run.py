@@ -1,0 +1,132 @@
+"""`simulate`: one run of a network by the method of steps, interval by interval, with divergence checks."""
+
+from __future__ import annotations
+
+import time
+from typing import Sequence
+
+import casadi as ca
+import numpy as np
+
+from ..model.nonlinear_network import network_model
+from ..network import Network
+from .core import SimulationDivergedError, build_plan
+from .results import Results
+from .settings import Settings
+
+__all__ = ["simulate"]
+
+
+def simulate(network: Network, settings: Settings | None = None, *, parameters: Sequence[float] | None = None,
+             initial_state: Sequence[float] | None = None) -> Results:
+    """Simulate `network` on ``[0, settings.horizon]``.
+
+    Parameters
+    ----------
+    network : Network
+        The network: graph (gains 1/s, delays s), initial states, shape, obstacles, operator.
+    settings : Settings, optional
+        Horizon, step, method, model level; default ``Settings.from_mapping(network.simulation)``.
+    parameters : sequence of float, optional
+        Values of the model's gain parameters (``DelayedNetworkModel.parameters``), 1/s; default the
+        network's gains.
+    initial_state : sequence of float, optional
+        The state at ``t = 0`` (and the constant history), in the model's state order; default from the
+        network's nodes.
+
+    Returns
+    -------
+    Results
+        Times, states, outputs per node and the coupling fed back to the master; ``info`` says which step
+        and method were used and why, and the build and run times.
+
+    Raises
+    ------
+    ValueError
+        Bad settings (step not dividing a delay, larger than the smallest delay, horizon shorter than a
+        step, RK4 asked with an unstable step), or a parameter vector of the wrong size.
+    SimulationDivergedError
+        If a state becomes non-finite or exceeds ``settings.divergence_limit``, or the Newton iteration of
+        gauss2 fails: the message names the time and the node.
+
+    Notes
+    -----
+    Solves eqs. (25)-(27) of Palafox & Spong (``level="linear"``) or the nonlinear network of (1), (4),
+    (13)-(20), (25) (``level="nonlinear"``) by the method of steps; see `teleop_analysis.sim.core`.
+
+    Examples
+    --------
+    >>> from teleop_analysis.graph import paper_graph
+    >>> net = Network.from_graph(paper_graph(1), {"r1": (1.0, 0.0)})
+    >>> res = simulate(net, Settings(horizon=1.0, step=0.05))
+    >>> res.outputs["r1"].shape
+    (21, 2)
+    """
+    settings = Settings.from_mapping(network.simulation) if settings is None else settings
+    model = network_model(network, settings.level)
+    plan = build_plan(model, settings)
+    p = np.array(model.parameter_values if parameters is None else parameters, dtype=float)
+    if p.shape != (len(model.parameters),):
+        raise ValueError(f"parameters must have {len(model.parameters)} entries "
+                         f"({', '.join(map(str, model.parameters))}), got shape {p.shape}")
+    x0 = model.initial_state() if initial_state is None else np.asarray(initial_state, dtype=float)
+    if x0.shape != (plan.n_x,) or not np.all(np.isfinite(x0)):
+        raise ValueError(f"initial_state must be {plan.n_x} finite numbers ({', '.join(model.state_labels)})")
+    t0 = time.perf_counter()
+    h, L, H = plan.h, plan.L, plan.history_columns
+    n_steps = int(np.ceil(settings.horizon / h - 1e-9))
+    n_int = -(-n_steps // L)
+    X = np.empty((plan.n_x, H + n_int * L + 1))
+    F = np.zeros_like(X)
+    X[:, :H + 1] = x0[:, None]
+    z0 = [x0[idx] for _, idx in plan.groups]
+    w0 = model.exogenous_values(np.array([0.0]))[:, 0]
+    F[:, H] = np.asarray(plan.f(x0, *z0, w0, p)).ravel()
+    _check(X[:, H:H + 1], 0, plan, settings)
+    iterator = range(n_int)
+    if settings.progress:
+        from tqdm import tqdm
+        iterator = tqdm(iterator, desc="delay intervals", unit="interval")
+    for i in iterator:
+        n0 = i * L
+        hist = plan.history_block(X, F, n0, L)
+        w = plan.stage_times(n0, L)
+        try:
+            xs, fs = plan.interval(X[:, H + n0], F[:, H + n0], hist, w, p)
+        except RuntimeError as exc:
+            raise SimulationDivergedError(
+                f"simulation failed in t = [{n0 * h:.6g}, {(n0 + L) * h:.6g}] s: the {plan.method} step could not "
+                f"be completed ({str(exc).splitlines()[-1][:200]}); try a smaller settings.step") from None
+        xs, fs = np.asarray(xs), np.asarray(fs)
+        _check(xs, n0 + 1, plan, settings)
+        X[:, H + n0 + 1:H + n0 + L + 1] = xs
+        F[:, H + n0 + 1:H + n0 + L + 1] = fs
+    run_seconds = time.perf_counter() - t0
+    times = np.arange(n_steps + 1) * h
+    cols = slice(H, H + n_steps + 1)
+    zgrid = [X[idx, H - m:H - m + n_steps + 1] for m, idx in plan.groups]
+    wgrid = model.exogenous_values(times)
+    post = plan.post.map(n_steps + 1)
+    outs, coupling = post(X[:, cols], *zgrid, wgrid, p)
+    outs, coupling = np.asarray(outs), np.asarray(coupling)
+    names = network.graph.names
+    outputs = {k: outs[2 * i:2 * i + 2, :].T.copy() for i, k in enumerate(names)}
+    info = dict(plan.info, run_seconds=run_seconds, steps=n_steps)
+    return Results(times=times, state=X[:, cols].T.copy(), labels=model.state_labels, nodes=tuple(names),
+                   outputs=outputs, coupling=coupling.T.copy(), level=settings.level, method=plan.method,
+                   scenario=network.source, overrides=tuple(network.overrides), settings=settings.as_dict(),
+                   info=info)
+
+
+def _check(block: np.ndarray, n_first: int, plan, settings: Settings) -> None:
+    """Stop with the time and node of the first non-finite or too large state component."""
+    bad = ~np.isfinite(block) | (np.abs(np.nan_to_num(block, nan=np.inf)) > settings.divergence_limit)
+    if not bad.any():
+        return
+    col = int(np.argmax(bad.any(axis=0)))
+    row = int(np.argmax(bad[:, col]))
+    label = plan.model.state_labels[row]
+    raise SimulationDivergedError(
+        f"simulation diverged at t = {(n_first + col) * plan.h:.6g} s in node {label.split('.')[0]} "
+        f"({label} = {block[row, col]:.6g}, beyond settings.divergence_limit = {settings.divergence_limit:g}); "
+        f"method {plan.method}, step {plan.h:.6g} s")

@@ -1,0 +1,107 @@
+"""Numerical settings of a network simulation, in one place: horizon, step, method, model level, tolerances."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+__all__ = ["Settings", "METHODS", "RK4_STABILITY_LIMIT"]
+
+METHODS = ("auto", "rk4", "gauss2")
+# RK4's stability interval on the negative real axis is [-2.7853, 0]; h * rate must stay inside it.
+RK4_STABILITY_LIMIT = 2.785
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How to simulate a network (see `teleop_analysis.sim.simulate`).
+
+    Attributes
+    ----------
+    horizon : float
+        Final time in s (> 0, at least one step). The grid ends at ``n h >= horizon``, the first such.
+    step : float or None
+        The step ``h`` in s; it must divide every delay (checked to 1e-9 relative) and be at most the
+        smallest positive delay. None: the largest step <= 0.01 s that divides every delay.
+    method : {"auto", "rk4", "gauss2"}
+        ``"rk4"``: classical Runge-Kutta, explicit, order 4; ``"gauss2"``: 2-stage Gauss-Legendre collocation,
+        implicit, A-stable, order 4 (Newton on its stage equations). ``"auto"``: rk4 unless the stiffest
+        node's rate times ``h`` exceeds `stiffness_switch`, then gauss2.
+    level : {"linear", "nonlinear"}
+        The linear output network (25)-(27), or the full unicycle network.
+    choose_step : bool
+        If the given step does not divide a delay, choose the largest step below it that does (and say so
+        in ``Results.info``) instead of raising.
+    stiffness_switch : float
+        The ``h * rate`` above which ``"auto"`` picks gauss2 (below RK4's limit 2.785, for a margin).
+    newton_tol : float
+        Absolute tolerance of gauss2's Newton iteration on its stage derivatives (in state units per s).
+    newton_max_iter : int
+        Newton iterations allowed per step before the run stops with an error.
+    divergence_limit : float
+        A state component beyond this magnitude (or non-finite) stops the run with an error saying where.
+    progress : bool
+        Show a tqdm progress bar over delay intervals.
+    """
+
+    horizon: float = 10.0
+    step: float | None = None
+    method: str = "auto"
+    level: str = "linear"
+    choose_step: bool = False
+    stiffness_switch: float = 2.0
+    newton_tol: float = 1e-12
+    newton_max_iter: int = 30
+    divergence_limit: float = 1e8
+    progress: bool = False
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
+            raise ValueError(f"settings.horizon must be a finite number > 0 s, got {self.horizon!r}")
+        if self.step is not None and not (isinstance(self.step, (int, float)) and math.isfinite(self.step)
+                                          and self.step > 0):
+            raise ValueError(f"settings.step must be a finite number > 0 s, got {self.step!r}")
+        if self.step is not None and self.horizon < self.step * (1 - 1e-12):
+            raise ValueError(f"settings.horizon = {self.horizon} s is shorter than one step ({self.step} s)")
+        if self.method not in METHODS:
+            raise ValueError(f"settings.method must be one of {METHODS}, not {self.method!r}")
+        if self.level not in ("linear", "nonlinear"):
+            raise ValueError(f"settings.level must be 'linear' or 'nonlinear', not {self.level!r}")
+        for name in ("stiffness_switch", "newton_tol", "divergence_limit"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"settings.{name} must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.newton_max_iter, int) and self.newton_max_iter >= 1):
+            raise ValueError(f"settings.newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")
+
+    @classmethod
+    def from_mapping(cls, table: Mapping[str, Any], **overrides) -> "Settings":
+        """Settings from a scenario's ``[simulation]`` table, then keyword overrides.
+
+        Parameters
+        ----------
+        table : mapping
+            Keys are field names of `Settings`; an unknown key raises ``ValueError`` naming it.
+        **overrides
+            Fields that take precedence over `table`.
+
+        Returns
+        -------
+        Settings
+        """
+        known = {f.name for f in dataclasses.fields(cls)}
+        values = {**dict(table), **overrides}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"simulation: unknown setting(s) {unknown}; known: {sorted(known)}")
+        return cls(**values)
+
+    def replace(self, **changes) -> "Settings":
+        """A copy with `changes` applied (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        """The settings as a plain dict (saved with results)."""
+        return dataclasses.asdict(self)

@@ -1,0 +1,132 @@
+"""The linear network (25)-(27) simulated by the method of steps: accuracy against the exact solution, order, API."""
+
+import numpy as np
+import pytest
+
+from teleop_analysis.graph import Edge, Graph, Node, paper_graph
+from teleop_analysis.network import Network
+from teleop_analysis.sim import Results, Settings, SimulationDivergedError, simulate
+from teleop_analysis.sim.exact import linear_exact
+
+START = {"m": (0.4, -0.2), "f": (0.0, 0.0), "r1": (3.0, -3.0), "r2": (-3.0, -3.0), "r3": (0.0, 2.0)}
+
+
+def _net(n_robots=3, **kw):
+    g = paper_graph(n_robots, **kw)
+    return Network.from_graph(g, {k: v for k, v in START.items() if k in g.names})
+
+
+def _exact(net, t_end, per_segment):
+    """Exact x and y coordinates from matrix exponentials (independent of casadi)."""
+    q0 = net.initial_outputs()
+    times, qx = linear_exact(net.graph, q0[:, 0], t_end, per_segment)
+    _, qy = linear_exact(net.graph, q0[:, 1], t_end, per_segment)
+    return times, qx, qy
+
+
+@pytest.mark.parametrize("method", ["rk4", "gauss2"])
+def test_matches_matrix_exponential_solution_with_order_four(method):
+    net = _net(2)
+    times, qx, qy = _exact(net, 2.0, 10)  # samples every 0.05 s
+    errors, steps = [], [0.025, 0.0125, 0.00625, 0.003125]
+    for h in steps:
+        res = simulate(net, Settings(horizon=2.0, step=h, method=method))
+        stride = int(round(0.05 / h))
+        got = np.stack([res.outputs[k][::stride] for k in res.nodes], axis=1)  # (n_t, n, 2)
+        errors.append(max(np.abs(got[..., 0] - qx).max(), np.abs(got[..., 1] - qy).max()))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    # Both methods are of order 4 with an O(h^4) Hermite interpolant: the measured order must be close to 4.
+    assert np.all(orders > 3.7) and np.all(orders < 4.5), f"{method}: errors {errors}, orders {orders}"
+    # C h^4 bound: with the fastest rate 30 1/s, (30 h)^4 = 8e-5; RK4 and Gauss constants are a few 1e-3 of it
+    # (measured 5e-7 and 3e-8): 1e-6 at h = 0.003125 leaves a factor 2 and sits far above round-off (1e-14).
+    assert errors[-1] < 1e-6, f"{method}: error {errors[-1]} at h = {steps[-1]}"
+
+
+def test_results_are_named_and_consistent():
+    net = _net(3)
+    res = simulate(net, Settings(horizon=1.0, step=0.05))
+    assert res.nodes == ("m", "f", "r1", "r2", "r3")
+    assert res.times[0] == 0.0 and res.times[-1] == pytest.approx(1.0, abs=1e-12)  # 20 steps of 0.05 s
+    for k in res.nodes:
+        np.testing.assert_array_equal(res.outputs[k], res.node_state(k), err_msg=f"output of {k}")
+    np.testing.assert_allclose(res.outputs["r1"][0], START["r1"], rtol=0, atol=0, err_msg="initial output")
+    # The coupling K (q_f(t - T) - q_m) at t = 0 uses the history q_f = 0 and q_m(0): exact arithmetic.
+    np.testing.assert_allclose(res.coupling[0], 10.0 * (np.zeros(2) - np.array(START["m"])), rtol=1e-15)
+
+
+def test_coupling_is_the_delayed_formation_output_minus_the_master():
+    net = _net(1)
+    res = simulate(net, Settings(horizon=2.0, step=0.01))
+    m = int(round(0.5 / 0.01))
+    expected = 10.0 * (res.outputs["f"][:-m] - res.outputs["m"][m:])
+    np.testing.assert_allclose(res.coupling[m:], expected, rtol=0, atol=1e-13,  # float64 round-off of K * diff
+                               err_msg="coupling fed back to the master")
+
+
+def test_save_and_load_round_trip(tmp_path):
+    res = simulate(_net(1), Settings(horizon=0.5, step=0.05))
+    path = res.save(tmp_path / "run")
+    back = Results.load(path)
+    np.testing.assert_array_equal(back.state, res.state)
+    np.testing.assert_array_equal(back.outputs["r1"], res.outputs["r1"])
+    assert back.labels == res.labels and back.settings == res.settings and back.method == res.method
+    assert path.read_bytes() == res.save(tmp_path / "again").read_bytes(), "saving twice must give equal files"
+
+
+def test_asymmetric_per_direction_delays_match_exact_solution():
+    g = Graph((Node("m", "master"), Node("f", "formation"), Node("r1", "robot")),
+              (Edge("m", "f", 10.0, 0.5, 8.0, 0.25), Edge("f", "r1", 10.0, 0.75, 10.0, 0.5)), {"m": 10.0})
+    net = Network.from_graph(g, {"m": (1.0, 0.0), "r1": (-2.0, 1.0)})
+    times, qx, qy = _exact(net, 2.0, 5)  # base 0.25 s, samples every 0.05 s
+    errors = []
+    for h in (0.0125, 0.00625, 0.003125, 0.0015625):
+        res = simulate(net, Settings(horizon=2.0, step=h, method="rk4"))
+        got = np.stack([res.outputs[k][::int(round(0.05 / h))] for k in res.nodes], axis=1)
+        errors.append(max(np.abs(got[..., 0] - qx).max(), np.abs(got[..., 1] - qy).max()))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    # Three delays (0.25, 0.5, 0.75 s) with breakpoints on the grid: the order stays 4.
+    assert np.all(orders > 3.7) and np.all(orders < 4.5), f"errors {errors}, orders {orders}"
+
+
+def test_auto_method_picks_gauss_when_stiff():
+    net = _net(3)
+    res = simulate(net, Settings(horizon=0.5, step=0.1, method="auto"))  # h (N+1) K = 4 > 2
+    assert res.method == "gauss2" and "gauss2" in res.info["method_chosen"]
+    res = simulate(net, Settings(horizon=0.5, step=0.01, method="auto"))  # 0.4
+    assert res.method == "rk4"
+
+
+@pytest.mark.parametrize("settings,match", [
+    (dict(step=0.03), r"settings\.step = 0\.03 s does not divide"),
+    (dict(step=0.6), r"settings\.step = 0\.6 s is larger than the smallest delay"),
+    (dict(step=0.1, method="rk4"), r"settings\.step = 0\.1 s makes explicit RK4 unstable"),
+], ids=["not-dividing", "larger-than-delay", "rk4-unstable"])
+def test_bad_steps_are_refused(settings, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(_net(3), Settings(horizon=1.0, **settings))
+
+
+def test_step_chosen_for_the_user_when_asked():
+    res = simulate(_net(1), Settings(horizon=1.0, step=0.03, choose_step=True))
+    assert res.info["step"] == pytest.approx(0.5 / 17) and "instead of" in res.info["step_chosen"]
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(horizon=0.001, step=0.01), r"settings\.horizon = 0\.001 s is shorter than one step"),
+    (dict(horizon=-1.0), r"settings\.horizon must be a finite number > 0"),
+    (dict(step=float("nan")), r"settings\.step must be a finite number > 0"),
+    (dict(method="euler"), r"settings\.method must be one of"),
+], ids=["short-horizon", "negative-horizon", "nan-step", "unknown-method"])
+def test_bad_settings_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Settings(**kwargs)
+
+
+def test_divergence_stops_with_time_and_node():
+    with pytest.raises(SimulationDivergedError, match=r"diverged at t = 0 s in node r1"):
+        simulate(_net(1), Settings(horizon=1.0, step=0.05, divergence_limit=2.0))
+
+
+def test_wrong_parameter_vector_is_refused():
+    with pytest.raises(ValueError, match=r"parameters must have 5 entries"):
+        simulate(_net(1), Settings(horizon=1.0, step=0.05), parameters=[1.0, 2.0])
