@@ -106,13 +106,18 @@ class Obstacle:
 
 @dataclass(frozen=True)
 class Potential:
-    """The obstacle potential (17)-(19): detection radius ``R`` > avoidance radius ``r`` > 0 (m), and where it acts."""
+    """The obstacle potential (17)-(19): detection radius ``R`` > avoidance radius ``r`` > 0 (m), and where it acts.
+
+    ``cap`` (1/m) bounds the repulsion ``|grad U|`` of the NaN-free form used in simulation (the paper gives
+    none; see `teleop_analysis.model.potential.DEFAULT_GRADIENT_CAP`).
+    """
 
     R: float = 6.5
     r: float = 2.5
     on_formation: bool = True
     between_robots: bool = True
     enabled: bool = True
+    cap: float = 100.0
 
 
 @dataclass(frozen=True)
@@ -193,6 +198,8 @@ class Network:
         p = self.potential
         if not (math.isfinite(p.R) and math.isfinite(p.r) and 0 < p.r < p.R):
             raise NetworkError(f"potential: need 0 < r < R (finite, m), got r = {p.r}, R = {p.R}")
+        if not (math.isfinite(p.cap) and p.cap > 0):
+            raise NetworkError(f"potential.cap must be a finite number > 0 (1/m), got {p.cap!r}")
         op = self.operator
         if not (len(op.times) == len(op.x) == len(op.y) >= 1):
             raise NetworkError("operator: times, x and y must have the same length >= 1")
@@ -502,12 +509,12 @@ def network_from_dict(raw: Mapping, source: str = "", overrides: tuple[str, ...]
     except ValueError as exc:
         raise NetworkError(f"edges: {exc}") from None
     pot = _table(raw, "potential")
-    bad = set(pot) - {"R", "r", "on_formation", "between_robots", "enabled"}
+    bad = set(pot) - {"R", "r", "on_formation", "between_robots", "enabled", "cap"}
     if bad:
         raise NetworkError(f"potential: unknown key(s) {sorted(bad)}")
     potential = Potential(_num(pot, "R", "potential.R", 6.5), _num(pot, "r", "potential.r", 2.5),
                           _bool(pot, "on_formation", True), _bool(pot, "between_robots", True),
-                          _bool(pot, "enabled", True))
+                          _bool(pot, "enabled", True), _num(pot, "cap", "potential.cap", 100.0))
     obstacles = []
     for i, item in enumerate(_tables(raw, "obstacles")):
         name = str(item.get("name", f"obstacle{i + 1}"))

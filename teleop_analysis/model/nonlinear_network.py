@@ -273,17 +273,21 @@ def _nonlinear(network: Network) -> DelayedNetworkModel:
 
 
 def _potential_gradient(network: Network):
-    """The gradient (19) of the potential (17) as a function ``(point, obstacle) -> 2x1``, or None if off.
+    """The safe gradient (19) of the potential (17) as a function ``(point, obstacle) -> 2x1``, or None if off.
 
-    Taken from `teleop_analysis.model.potential` (its numerically safe form); None when the potential is
-    disabled or has nothing to act on.
+    Taken from `teleop_analysis.model.potential` (its NaN-free form, equal to (19) outside the saturation
+    radius given by the network's gradient cap); None when the potential is disabled.
     """
     pot = network.potential
-    if not pot.enabled or not (pot.on_formation and network.obstacles or pot.between_robots):
+    if not pot.enabled or not ((pot.on_formation and network.obstacles) or pot.between_robots):
         return None
-    try:
-        from . import potential as potmod
-    except ImportError:  # pragma: no cover - the potential model is another module's job
-        raise NotImplementedError("the obstacle potential (17)-(19) is not available yet "
-                                  "(teleop_analysis.model.potential); set potential.enabled = false") from None
-    return potmod.gradient_function(pot.R, pot.r)
+    from . import potential as potmod
+    from .symbols import R_det, eta_sat, r_av, x_f, x_obs, y_f, y_obs
+
+    eta_s = potmod.saturation_radius(pot.R, pot.r, pot.cap)
+    grad = potmod.potential_model().safe_gradient.xreplace({R_det: pot.R, r_av: pot.r, eta_sat: eta_s})
+
+    def gradient(point, obstacle):
+        return grad.xreplace({x_f: point[0], y_f: point[1], x_obs: obstacle[0], y_obs: obstacle[1]})
+
+    return gradient
