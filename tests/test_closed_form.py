@@ -159,3 +159,19 @@ def test_wrap_angle_keeps_the_principal_interval_exact():
     np.testing.assert_array_equal(cf.wrap_angle(inside), inside)
     assert cf.wrap_angle(-math.pi) == math.pi
     assert cf.wrap_angle(3 * math.pi) == pytest.approx(math.pi, abs=4 * EPS * 3 * math.pi)
+
+
+def test_full_state_is_bounded_as_prop31_says(rng):
+    # by hand: |p(t) - p_d| = r_0 e^{-kt} <= r_0; |c - p| = |d| by (2); theta stays between two zeros of sin,
+    # and |phi'| <= (k/|d|) r_0 e^{-kt} integrates to r_0/|d|: |phi(t) - phi_0| <= min(pi, r_0/|d|)
+    tt = np.linspace(0.0, 10.0, 101)
+    for _ in range(30):
+        d = rng.choice([-1, 1]) * rng.uniform(0.1, 2.0)
+        state0 = (rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-10, 10))
+        target = (rng.uniform(-3, 3), rng.uniform(-3, 3))
+        _, _, r0, _ = cf.initial_geometry(state0, target, d)
+        tr = cf.trajectory(tt, state0, target, d, rng.uniform(0.3, 3.0))
+        slack = 1e-12  # round-off of a few operations on O(10) numbers
+        assert np.all(np.hypot(tr.x_p - target[0], tr.y_p - target[1]) <= r0 + slack)
+        np.testing.assert_allclose(np.hypot(tr.x_p - tr.x_c, tr.y_p - tr.y_c), abs(d), atol=slack)
+        assert np.all(np.abs(tr.phi - state0[2]) <= min(math.pi, r0 / abs(d)) + slack)

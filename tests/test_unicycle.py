@@ -120,3 +120,19 @@ def test_numeric_claim_verdicts(ledger):
     claim = ledger["eq7-kx-ne-ky"]
     assert claim.verdict.value == "conditional", claim.evidence
     assert any("on an axis" in c for c in claim.conditions)
+
+
+@pytest.mark.parametrize("d", [0.5, -0.5], ids=["d>0", "d<0"])
+def test_final_headings_over_the_circle(d):
+    from teleop_analysis.figures.prop31 import circle_of_final_headings
+
+    res = circle_of_final_headings(d, n=12)
+    # cvodes at 1e-12 against the limit (7); kappa <= e^{r_0/|d|} ~ 90 here: 100 * tol * 90 ~ 1e-8
+    np.testing.assert_allclose(res["sim"], res["limit"], rtol=0, atol=1e-8, err_msg="final heading")
+    # (34): theta' = -(k r/d) sin theta moves theta towards 0 (d > 0) or towards +/- pi (d < 0)
+    th0, th = res["theta0"], res["limit"]
+    moving = np.abs(np.sin(th0)) > 1e-9
+    if d > 0:
+        assert np.all(np.abs(th[moving]) < np.abs(th0[moving]))
+    else:
+        assert np.all(np.abs(th[moving]) > np.abs(th0[moving]))
