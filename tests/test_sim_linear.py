@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 
 from teleop_analysis.graph import Edge, Graph, Node, paper_graph
+from teleop_analysis.model.nonlinear_network import network_model
 from teleop_analysis.network import Network
 from teleop_analysis.sim import Results, Settings, SimulationDivergedError, simulate
+from teleop_analysis.sim.batch import sensitivity, sweep, sync_error
 from teleop_analysis.sim.exact import linear_exact
 
 START = {"m": (0.4, -0.2), "f": (0.0, 0.0), "r1": (3.0, -3.0), "r2": (-3.0, -3.0), "r3": (0.0, 2.0)}
@@ -130,3 +132,65 @@ def test_divergence_stops_with_time_and_node():
 def test_wrong_parameter_vector_is_refused():
     with pytest.raises(ValueError, match=r"parameters must have 5 entries"):
         simulate(_net(1), Settings(horizon=1.0, step=0.05), parameters=[1.0, 2.0])
+
+
+def test_stiff_network_with_gauss_is_stable_and_accurate():
+    # N = 30: the formation's rate is (N + 1) K = 310 1/s. At h = 0.05 s, h * rate = 15.5, far outside RK4's
+    # stability interval (2.785), yet Gauss-Legendre (A-stable) stays accurate to the step's accuracy.
+    g = paper_graph(30)
+    rng = np.random.default_rng(7)
+    start = {f"r{i + 1}": tuple(rng.uniform(-5, 5, 2)) for i in range(30)}
+    net = Network.from_graph(g, start)
+    with pytest.raises(ValueError, match="makes explicit RK4 unstable"):
+        simulate(net, Settings(horizon=2.0, step=0.05, method="rk4"))
+    res = simulate(net, Settings(horizon=2.0, step=0.05))  # auto picks gauss2
+    assert res.method == "gauss2"
+    q0 = net.initial_outputs()
+    _, qx = linear_exact(g, q0[:, 0], 2.0, 1)
+    err = np.abs(np.stack([res.outputs[k][::10, 0] for k in res.nodes], axis=1) - qx).max()
+    # The fast mode (310 1/s) is damped, not resolved: the error is set by the slow modes, (10 h)^4 / 100-ish
+    # of the initial size 5, i.e. about 1e-3 (measured 1.8e-3; 8.2e-5 and 4.6e-6 at h/2, h/4: order 4).
+    assert err < 2e-2, f"error {err}"
+    assert np.all(np.abs(res.state) <= np.abs(q0).max()), "the stiff run must stay bounded by the initial size"
+
+
+def test_sweep_reproduces_single_runs():
+    net = _net(2)
+    settings = Settings(horizon=2.0, step=0.02)
+    base = np.array(network_model(net, "linear").parameter_values)
+    assert base.size == 7  # 3 links, both directions, and the master's anchor
+    grid = base * np.array([[0.5], [1.0], [1.7]])
+    out = sweep(net, settings, parameters=grid, stride=5, chunk=2)  # chunks of 2: the last one is padded
+    assert out.states.shape == (3, 21, 8)
+    for i, row in enumerate(grid):
+        single = simulate(net, settings, parameters=row).state[::5]
+        # Same casadi functions, same operations: equal to round-off (the map may reorder nothing).
+        np.testing.assert_allclose(out.states[i], single, rtol=0, atol=1e-13, err_msg=f"sweep point {i}")
+
+
+@pytest.mark.parametrize("method", ["rk4", "gauss2"])
+def test_sensitivity_matches_finite_differences(method):
+    net = _net(1)
+    settings = Settings(horizon=1.5, step=0.05, method=method)
+    sens = sensitivity(net, settings)
+    model = network_model(net, "linear")
+    p0 = np.array(model.parameter_values)
+    x0 = net.initial_outputs().ravel()
+
+    def value(p, x):
+        res = simulate(net, settings, parameters=p, initial_state=x)
+        return sync_error(model, np.concatenate([res.outputs[k][-1] for k in res.nodes]))
+
+    assert abs(value(p0, x0) - sens.value) <= 1e-12 * max(1.0, sens.value)
+    # Central differences with step 1e-5 (relative to values of order 1-10): truncation ~ step^2 = 1e-10,
+    # round-off ~ 1e-16 / 1e-5 = 1e-11 relative; AD is exact for the discrete map, so 1e-6 relative suffices.
+    for i in range(len(p0)):
+        dp = np.zeros_like(p0)
+        dp[i] = 1e-5 * p0[i]
+        fd = (value(p0 + dp, x0) - value(p0 - dp, x0)) / (2 * dp[i])
+        assert fd == pytest.approx(sens.d_parameters[i], rel=1e-6, abs=1e-9), f"d/d{sens.parameter_names[i]}"
+    for i in range(len(x0)):
+        dx = np.zeros_like(x0)
+        dx[i] = 1e-5
+        fd = (value(p0, x0 + dx) - value(p0, x0 - dx)) / 2e-5
+        assert fd == pytest.approx(sens.d_initial_state[i], rel=1e-6, abs=1e-8), f"d/d{sens.labels[i]}"

@@ -97,3 +97,30 @@ def test_potential_keeps_the_formation_out_of_the_avoidance_radius():
     res = simulate(net)
     dist = np.hypot(res.outputs["f"][:, 0] - 0.0, res.outputs["f"][:, 1] + 8.0)
     assert dist.min() > 2.5, f"closest approach {dist.min()} m"
+
+
+def test_sensitivity_of_nonlinear_network_matches_finite_differences():
+    from teleop_analysis.sim.batch import sensitivity, sync_error
+
+    net = load_network(overrides=["simulation.horizon=1.0"])
+    settings = Settings(horizon=1.0, step=0.02, method="rk4", level="nonlinear")
+    sens = sensitivity(net, settings)
+    model = network_model(net, "nonlinear")
+    p0, x0 = np.array(model.parameter_values), model.initial_state()
+
+    def value(p, x):
+        res = simulate(net, settings, parameters=p, initial_state=x)
+        return sync_error(model, np.concatenate([res.outputs[k][-1] for k in res.nodes]))
+
+    # Central differences, step 1e-6 relative: truncation ~1e-12, round-off ~1e-16/1e-6 = 1e-10 relative of a
+    # value of order 10; 1e-5 relative leaves room for the potential's curvature.
+    for i in (0, 3):
+        dp = np.zeros_like(p0)
+        dp[i] = 1e-6 * p0[i]
+        fd = (value(p0 + dp, x0) - value(p0 - dp, x0)) / (2 * dp[i])
+        assert fd == pytest.approx(sens.d_parameters[i], rel=1e-5, abs=1e-8), f"d/d{sens.parameter_names[i]}"
+    for i in (5, 7):  # r1.y and r2.x (r1.phi is 6)
+        dx = np.zeros_like(x0)
+        dx[i] = 1e-6
+        fd = (value(p0, x0 + dx) - value(p0, x0 - dx)) / 2e-6
+        assert fd == pytest.approx(sens.d_initial_state[i], rel=1e-5, abs=1e-8), f"d/d{sens.labels[i]}"
