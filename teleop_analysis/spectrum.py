@@ -1,0 +1,657 @@
+"""Characteristic roots of the linear delayed network (25)-(27): pseudospectral discretisation, Newton, Padé.
+
+One coordinate of (25)-(27) (x and y decouple and are identical) is the linear DDE
+
+.. math:: \\dot q = A_0 q + \\sum_i A_i q(t - \\tau_i),
+
+whose characteristic roots solve ``det(lambda I - A_0 - sum_i A_i exp(-lambda tau_i)) = 0``. The rightmost roots
+are approximated by the eigenvalues of a Chebyshev collocation of the DDE's infinitesimal generator on
+``[-tau_max, 0]`` (Breda, Maset & Vermiglio, SIAM J. Sci. Comput. 27 (2005) 482-495), then refined by Newton's
+method on the exact characteristic equation, each with a reported residual.
+
+Structure is exploited: identical robots (leaves of the same hub with the same gains and delays) decouple
+into ``n_g - 1`` difference modes with the exact root ``-(K_leaf,hub + anchor)`` (the hub does not see them)
+and one mean node entering the hub with weight ``n_g``; the paper's network reduces to 3 nodes for any N.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from .graph import Graph, GraphAssumptionError
+
+__all__ = [
+    "DelaySystem",
+    "Spectrum",
+    "SpectrumResolutionWarning",
+    "system_from_graph",
+    "system_from_adjacency",
+    "reduce_identical_leaves",
+    "generator_matrix",
+    "newton_refine",
+    "rightmost_roots",
+    "spectral_abscissa",
+    "stability_chart",
+    "pade_closed_loop",
+]
+
+
+class SpectrumResolutionWarning(UserWarning):
+    """The discretisation order is too small to resolve the requested roots to the stated accuracy."""
+
+
+@dataclass(frozen=True)
+class DelaySystem:
+    """The linear DDE ``q' = A0 q + sum_i A_i q(t - tau_i)`` of one coordinate.
+
+    Parameters
+    ----------
+    a0 : ndarray, shape (n, n)
+        The undelayed matrix (1/s).
+    delayed : tuple of (float, ndarray)
+        ``(tau_i, A_i)``: distinct delays (s, > 0 after merging zero delays into `a0`) and their matrices.
+    names : tuple of str
+        A label per state (node names).
+    exact_roots : tuple of complex
+        Roots known in closed form that were split off before discretising (`reduce_identical_leaves`).
+
+    Raises
+    ------
+    ValueError
+        On non-square or mismatched matrices, non-finite entries, or a negative or non-finite delay.
+    """
+
+    a0: np.ndarray
+    delayed: tuple
+    names: tuple = ()
+    exact_roots: tuple = ()
+
+    def __post_init__(self) -> None:
+        a0 = np.array(self.a0, dtype=float)
+        if a0.ndim != 2 or a0.shape[0] != a0.shape[1] or a0.shape[0] == 0:
+            raise ValueError(f"a0 must be a non-empty square matrix, got shape {a0.shape}")
+        n = a0.shape[0]
+        merged: dict[float, np.ndarray] = {}
+        for tau, mat in self.delayed:
+            mat = np.array(mat, dtype=float)
+            if mat.shape != (n, n):
+                raise ValueError(f"delayed matrix for delay {tau} must have shape {(n, n)}, got {mat.shape}")
+            if not (isinstance(tau, (int, float, np.floating)) and math.isfinite(tau) and tau >= 0):
+                raise ValueError(f"delay must be a finite number >= 0 s, got {tau!r}")
+            if tau == 0:
+                a0 = a0 + mat
+            else:
+                merged[float(tau)] = merged.get(float(tau), np.zeros((n, n))) + mat
+        if not np.all(np.isfinite(a0)) or not all(np.all(np.isfinite(m)) for m in merged.values()):
+            raise ValueError("system matrices must be finite")
+        names = tuple(self.names) if self.names else tuple(f"q{i}" for i in range(n))
+        if len(names) != n:
+            raise ValueError(f"names must have one label per state ({n}), got {len(names)}")
+        object.__setattr__(self, "a0", a0)
+        object.__setattr__(self, "delayed", tuple(sorted(merged.items())))
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "exact_roots", tuple(complex(r) for r in self.exact_roots))
+        object.__setattr__(self, "_scale", float(np.linalg.norm(a0, 2) + sum(np.linalg.norm(m, 2)
+                                                                           for m in merged.values())))
+
+    @property
+    def n(self) -> int:
+        """Number of states."""
+        return self.a0.shape[0]
+
+    @property
+    def max_delay(self) -> float:
+        """The largest delay (0 for an undelayed system)."""
+        return max((tau for tau, _ in self.delayed), default=0.0)
+
+    def undelayed(self) -> np.ndarray:
+        """``A0 + sum_i A_i``: the system matrix at zero delay."""
+        return self.a0 + sum((m for _, m in self.delayed), np.zeros_like(self.a0))
+
+    def characteristic_matrix(self, lam: complex) -> np.ndarray:
+        """``Delta(lambda) = lambda I - A0 - sum_i A_i exp(-lambda tau_i)``."""
+        out = lam * np.eye(self.n) - self.a0
+        for tau, mat in self.delayed:
+            out = out - mat * np.exp(-lam * tau)
+        return out
+
+    def scale(self) -> float:
+        """``||A0|| + sum_i ||A_i||`` (2-norms, 1/s): the scale of the residuals."""
+        return self._scale
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """Rightmost characteristic roots, sorted by decreasing real part.
+
+    Attributes
+    ----------
+    roots : ndarray of complex
+        Newton-refined roots (or the discretised ones when refinement was off).
+    residuals : ndarray of float
+        ``sigma_min(Delta(lambda)) / (|lambda| + scale)`` per root: a relative backward error.
+    discretised : ndarray of complex
+        The generator's eigenvalues the roots were refined from (nan for exact roots).
+    order : int
+        The Chebyshev order M (``M + 1`` nodes).
+    """
+
+    roots: np.ndarray
+    residuals: np.ndarray
+    discretised: np.ndarray
+    order: int
+
+    @property
+    def abscissa(self) -> float:
+        """The spectral abscissa ``max Re(lambda)`` (1/s): negative means asymptotically stable."""
+        return float(np.max(self.roots.real))
+
+
+def system_from_graph(graph: Graph, require_connected: bool = True) -> DelaySystem:
+    """One coordinate of (25)-(27) on `graph`, as a `DelaySystem`.
+
+    Parameters
+    ----------
+    graph : Graph
+        The communication graph (cycles and asymmetric gains are allowed: the spectrum needs neither
+        assumption 4.1 nor balance).
+    require_connected : bool
+        Refuse a disconnected graph or a node without edges (default); pass False to study what breaking
+        assumption 4.2 does.
+
+    Returns
+    -------
+    DelaySystem
+
+    Raises
+    ------
+    GraphAssumptionError
+        If `require_connected` and the graph is not connected or has a node without edges.
+
+    Notes
+    -----
+    Implements eqs. (25)-(27) of Palafox & Spong via `Graph.linear_matrices`.
+    """
+    if require_connected:
+        lonely = [k for k in graph.names if not graph.neighbours(k)]
+        if lonely and len(graph.nodes) > 1:
+            raise GraphAssumptionError(f"node(s) {', '.join(lonely)} have no edges (assumption 4.2); pass "
+                                       "require_connected=False to compute the spectrum anyway")
+        if not graph.is_connected():
+            raise GraphAssumptionError("the graph is not connected (assumption 4.2); pass "
+                                       "require_connected=False to compute the spectrum anyway")
+    a0, delayed = graph.linear_matrices()
+    return DelaySystem(a0, tuple(delayed), tuple(graph.names))
+
+
+def system_from_adjacency(gains, delays, anchors=None, names=None) -> DelaySystem:
+    """A network given by matrices: ``gains[k, j] = K_kj``, ``delays[k, j] = T_kj`` (node k receives j).
+
+    Parameters
+    ----------
+    gains : array_like, shape (n, n)
+        ``K_kj >= 0`` (1/s); zero means no link. The structure must be undirected: ``K_kj > 0`` exactly when
+        ``K_jk > 0`` (every link bilateral, as the paper requires); the values may differ.
+    delays : array_like, shape (n, n)
+        ``T_kj >= 0`` (s), read where ``K_kj > 0``.
+    anchors : array_like, shape (n,), optional
+        ``K^o_k >= 0`` (default 0).
+    names : sequence of str, optional
+        Node labels.
+
+    Returns
+    -------
+    DelaySystem
+
+    Raises
+    ------
+    ValueError
+        On a directed structure (a one-way link), a negative gain, delay or anchor, or a self-loop.
+
+    Notes
+    -----
+    Implements eqs. (25)-(27) of Palafox & Spong on a graph given as an adjacency matrix.
+    """
+    k = np.array(gains, dtype=float)
+    t = np.array(delays, dtype=float)
+    n = k.shape[0]
+    if k.shape != (n, n) or t.shape != (n, n):
+        raise ValueError(f"gains and delays must be square and of the same shape, got {k.shape} and {t.shape}")
+    if np.any(k < 0) or not np.all(np.isfinite(k)):
+        raise ValueError("gains must be finite and >= 0 (0 means no link)")
+    if np.any(np.diag(k) != 0):
+        raise ValueError("gains must have a zero diagonal: a node cannot be linked to itself")
+    one_way = np.argwhere((k > 0) != (k.T > 0))
+    if one_way.size:
+        a, b = one_way[0]
+        raise ValueError(f"gains describe a directed graph: node {a} receives node {b} but not the reverse; the "
+                         "network of (25)-(27) needs undirected (bilateral) links")
+    if np.any(t[k > 0] < 0) or not np.all(np.isfinite(t[k > 0])):
+        raise ValueError("delays must be finite and >= 0 s on every link")
+    anc = np.zeros(n) if anchors is None else np.array(anchors, dtype=float)
+    if anc.shape != (n,) or np.any(anc < 0):
+        raise ValueError(f"anchors must be {n} numbers >= 0")
+    a0 = -np.diag(k.sum(axis=1) + anc)
+    by_delay: dict[float, np.ndarray] = {}
+    for kk, jj in np.argwhere(k > 0):
+        by_delay.setdefault(float(t[kk, jj]), np.zeros((n, n)))[kk, jj] += k[kk, jj]
+    return DelaySystem(a0, tuple(by_delay.items()), tuple(names) if names is not None else ())
+
+
+def reduce_identical_leaves(graph: Graph) -> DelaySystem:
+    """Split identical robots into exact difference modes and one mean node per group.
+
+    Parameters
+    ----------
+    graph : Graph
+        A connected graph. Leaves (one edge) on the same hub with equal gains, delays and anchor form a group.
+
+    Returns
+    -------
+    DelaySystem
+        The reduced system (a group's mean node enters its hub with weight ``n_g K``) with the
+        ``n_g - 1`` exact roots ``-(K_leaf,hub + K^o_leaf)`` per group in ``exact_roots``.
+
+    Notes
+    -----
+    For the paper's graph (eqs. (25)-(27) of Palafox & Spong) this is the 3-node system master, formation,
+    robot mean, for any N. Differences of two robots obey ``e' = -K e`` exactly (the formation only sees the
+    sum of the robots' outputs).
+    """
+    system = system_from_graph(graph)
+    groups: dict[tuple, list[str]] = {}
+    for name in graph.names:
+        nb = graph.neighbours(name)
+        if len(nb) != 1 or len(graph.nodes) <= 2:
+            continue
+        hub, k_lh, t_lh = nb[0]
+        k_hl = graph.neighbour_gain(hub, name)
+        t_hl = [t for j, _, t in graph.neighbours(hub) if j == name][0]
+        key = (hub, k_lh, t_lh, k_hl, t_hl, graph.anchors.get(name, 0.0))
+        groups.setdefault(key, []).append(name)
+    groups = {key: members for key, members in groups.items() if len(members) > 1}
+    if not groups:
+        return system
+    keep = [k for k in graph.names if not any(k in m for m in groups.values())]
+    labels = keep + [f"mean({members[0]}..{members[-1]})" for members in groups.values()]
+    idx = {name: i for i, name in enumerate(labels)}
+    n = len(labels)
+    a0 = np.zeros((n, n))
+    by_delay: dict[float, np.ndarray] = {}
+    full_idx = {name: graph.index(name) for name in graph.names}
+    a0_full, _ = graph.linear_matrices()
+    for name in keep:  # rows of kept nodes: their links to kept nodes unchanged
+        a0[idx[name], idx[name]] = a0_full[full_idx[name], full_idx[name]]
+        for j, gain, tau in graph.neighbours(name):
+            if j in idx:
+                by_delay.setdefault(tau, np.zeros((n, n)))[idx[name], idx[j]] += gain
+    exact = []
+    for (hub, k_lh, t_lh, k_hl, t_hl, anchor), members in groups.items():
+        mean = labels[len(keep) + list(groups).index((hub, k_lh, t_lh, k_hl, t_hl, anchor))]
+        a0[idx[mean], idx[mean]] = -(k_lh + anchor)
+        by_delay.setdefault(t_lh, np.zeros((n, n)))[idx[mean], idx[hub]] += k_lh
+        by_delay.setdefault(t_hl, np.zeros((n, n)))[idx[hub], idx[mean]] += len(members) * k_hl
+        exact += [-(k_lh + anchor)] * (len(members) - 1)
+    return DelaySystem(a0, tuple(by_delay.items()), tuple(labels), tuple(exact))
+
+
+def generator_matrix(system: DelaySystem, order: int) -> np.ndarray:
+    """Chebyshev collocation of the DDE's infinitesimal generator on ``[-tau_max, 0]``.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        The DDE.
+    order : int
+        M >= 2: the polynomial degree (``M + 1`` extremal Chebyshev nodes, 0 and ``-tau_max`` included).
+
+    Returns
+    -------
+    ndarray, shape (n (M + 1), n (M + 1))
+        Its eigenvalues approximate the characteristic roots, the rightmost ones with spectral accuracy.
+
+    Raises
+    ------
+    ValueError
+        If `order` < 2.
+
+    Notes
+    -----
+    Discretises one coordinate of eqs. (25)-(27) of Palafox & Spong (Breda, Maset & Vermiglio 2005): the
+    first block row is ``A0 u_0 + sum_i A_i p(-tau_i)`` with ``p`` the interpolant, the others ``p'(theta_j)``.
+    """
+    if not isinstance(order, (int, np.integer)) or order < 2:
+        raise ValueError(f"order must be a whole number >= 2, got {order!r}")
+    n, tau = system.n, system.max_delay
+    if tau == 0:
+        return system.undelayed()
+    x, dx = _cheb(order)
+    big = np.zeros((n * (order + 1), n * (order + 1)))
+    big[n:, :] = np.kron(dx[1:, :] * (2.0 / tau), np.eye(n))
+    big[:n, :n] = system.a0
+    for t_i, mat in system.delayed:
+        weights = _barycentric(x, 2.0 * (-t_i) / tau + 1.0)
+        big[:n, :] += np.kron(weights[None, :], mat)
+    return big
+
+
+def newton_refine(system: DelaySystem, lam0: complex, tol: float = 1e-14, maxiter: int = 50
+                  ) -> tuple[complex, float, int]:
+    """Refine a root of ``det Delta(lambda) = 0`` by Newton's method on ``log det``.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        The DDE.
+    lam0 : complex
+        Starting point (1/s), e.g. a discretised eigenvalue.
+    tol : float
+        Stop when the step is below ``tol (1 + |lambda|)``.
+    maxiter : int
+        At most this many steps (>= 1).
+
+    Returns
+    -------
+    root : complex
+    residual : float
+        ``sigma_min(Delta(root)) / (|root| + scale)``.
+    iterations : int
+
+    Notes
+    -----
+    The step is ``1 / trace(Delta^{-1} Delta')`` with ``Delta' = I + sum_i tau_i A_i exp(-lambda tau_i)``:
+    Newton on the characteristic equation of eqs. (25)-(27) of Palafox & Spong.
+    """
+    lam = complex(lam0)
+    eye = np.eye(system.n)
+    it = 0
+    for it in range(1, maxiter + 1):
+        delta = system.characteristic_matrix(lam)
+        ddelta = eye.astype(complex)
+        for tau, mat in system.delayed:
+            ddelta = ddelta + tau * mat * np.exp(-lam * tau)
+        try:
+            tr = np.trace(np.linalg.solve(delta, ddelta))
+        except np.linalg.LinAlgError:
+            break  # Delta exactly singular: lam is a root to working precision
+        if tr == 0 or not np.isfinite(tr):
+            break
+        step = 1.0 / tr
+        lam = lam - step
+        if abs(step) <= tol * (1.0 + abs(lam)):
+            break
+    return lam, _residual(system, lam), it
+
+
+def rightmost_roots(system: DelaySystem | Graph, n_roots: int = 6, order: int | None = None,
+                    refine: bool = True, reduce: bool = True) -> Spectrum:
+    """The `n_roots` rightmost characteristic roots of one coordinate of (25)-(27).
+
+    Parameters
+    ----------
+    system : DelaySystem or Graph
+        The DDE, or a graph (then `system_from_graph`, and `reduce_identical_leaves` if `reduce`).
+    n_roots : int
+        How many roots (>= 1), counting each of a complex pair.
+    order : int, optional
+        Chebyshev order M; default `default_order` of the system.
+    refine : bool
+        Refine each root by `newton_refine` (default).
+    reduce : bool
+        For a graph: split off identical robots first (exact, and much faster for many robots).
+
+    Returns
+    -------
+    Spectrum
+
+    Raises
+    ------
+    ValueError
+        If `n_roots` < 1 or the discretisation has fewer than ``2 n_roots`` eigenvalues (order too small).
+
+    Warns
+    -----
+    SpectrumResolutionWarning
+        When Newton moves a discretised root by more than ``1e-6 (1 + |lambda|)``, or its residual stays above
+        1e-10: the order is too small for these roots.
+
+    Notes
+    -----
+    The characteristic roots of eqs. (25)-(27) of Palafox & Spong.
+    """
+    if isinstance(system, Graph):
+        system = reduce_identical_leaves(system) if reduce else system_from_graph(system)
+    if not isinstance(n_roots, (int, np.integer)) or n_roots < 1:
+        raise ValueError(f"n_roots must be a whole number >= 1, got {n_roots!r}")
+    order = _default_order(system) if order is None else order
+    if system.max_delay == 0:
+        raw = np.linalg.eigvals(system.undelayed())
+    else:
+        size = system.n * (order + 1)
+        if size < 2 * n_roots:
+            raise ValueError(f"order = {order} gives {size} eigenvalues for n = {system.n} states, too few to "
+                             f"resolve n_roots = {n_roots} roots: use order >= {math.ceil(2 * n_roots / system.n)}")
+        raw = np.linalg.eigvals(generator_matrix(system, order))
+        # a degree-M interpolant on [-tau, 0] resolves exp(lambda theta) only for |Im lambda| tau well below M:
+        # eigenvalues outside that window are discretisation artefacts (they can lie to the right of the roots)
+        window = np.abs(raw.imag) * system.max_delay <= _WINDOW * order
+        if np.count_nonzero(window) < n_roots:
+            warnings.warn(f"order {order} resolves only {np.count_nonzero(window)} eigenvalues with "
+                          f"|Im lambda| tau_max <= {_WINDOW} M, fewer than n_roots = {n_roots}; increase order",
+                          SpectrumResolutionWarning, stacklevel=2)
+        raw = raw[window]
+    raw = raw[np.argsort(-raw.real, kind="stable")]
+    cand = list(raw[: min(len(raw), n_roots + 1)])
+    roots, resid, disc = [], [], []
+    for lam0 in cand:
+        if refine and system.max_delay > 0:
+            lam, res, _ = newton_refine(system, lam0)
+            if abs(lam - lam0) > 1e-6 * (1 + abs(lam)) or res > 1e-10:
+                warnings.warn(f"order {order} does not resolve the root near {lam0:.6g}: Newton moved it to "
+                              f"{lam:.10g} (residual {res:.1e}); increase order", SpectrumResolutionWarning,
+                              stacklevel=2)
+        else:
+            lam, res = lam0, _residual(system, lam0)
+        roots.append(lam)
+        resid.append(res)
+        disc.append(lam0)
+    for r in system.exact_roots:
+        roots.append(r)
+        resid.append(0.0)  # exact: a root of the split-off difference modes, not of the reduced system
+        disc.append(complex(np.nan, np.nan))
+    roots_a, resid_a, disc_a = np.array(roots), np.array(resid), np.array(disc)
+    keep = _distinct(roots_a, system.exact_roots)
+    roots_a, resid_a, disc_a = roots_a[keep], resid_a[keep], disc_a[keep]
+    o = np.lexsort((-roots_a.imag, -roots_a.real))[:n_roots]
+    return Spectrum(roots_a[o], resid_a[o], disc_a[o], int(order))
+
+
+def spectral_abscissa(system: DelaySystem | Graph, order: int | None = None) -> float:
+    """The spectral abscissa ``max Re(lambda)`` of one coordinate of (25)-(27), Newton-refined.
+
+    Parameters
+    ----------
+    system : DelaySystem or Graph
+        The DDE or a graph (reduced by `reduce_identical_leaves`).
+    order : int, optional
+        Chebyshev order M.
+
+    Returns
+    -------
+    float
+        In 1/s; the slowest decay rate of (25)-(27) is its negative.
+
+    Notes
+    -----
+    Stability of eqs. (25)-(27) of Palafox & Spong: asymptotically stable exactly when negative.
+    """
+    return rightmost_roots(system, n_roots=1, order=order).abscissa
+
+
+def stability_chart(gains, delays, n_robots: int = 3, order: int = 12) -> np.ndarray:
+    """Spectral abscissa of the paper's network (Fig. 4) over a grid of the gain K and the delay T.
+
+    Parameters
+    ----------
+    gains : array_like of float
+        Values of K (1/s), each > 0: every link and the master's anchor.
+    delays : array_like of float
+        Values of T (s), each >= 0: every link, both directions.
+    n_robots : int
+        N >= 1.
+    order : int
+        Chebyshev order M (default 12: with the window filter and Newton it matches order 40 to 1e-14 over
+        K in [0.1, 100] 1/s, T in [0.01, 10] s; `benchmarks/bench_spectrum.py` checks every point).
+
+    Returns
+    -------
+    ndarray, shape (len(gains), len(delays))
+        ``alpha[i, j]`` at ``K = gains[i]``, ``T = delays[j]`` (1/s), Newton-refined.
+
+    Notes
+    -----
+    The stability chart of eqs. (25)-(27) of Palafox & Spong, on the 3-node reduction (exact for any N).
+    """
+    from .graph import paper_graph
+
+    gains = np.asarray(gains, dtype=float)
+    delays = np.asarray(delays, dtype=float)
+    out = np.empty((gains.size, delays.size))
+    template = reduce_identical_leaves(paper_graph(n_robots, 1.0, 1.0)) if n_robots > 1 else \
+        system_from_graph(paper_graph(1, 1.0, 1.0))
+    for i, gain in enumerate(gains):
+        if not (math.isfinite(gain) and gain > 0):
+            raise ValueError(f"gains must be finite and > 0, got {gain!r}")
+        for j, tau in enumerate(delays):
+            if not (math.isfinite(tau) and tau >= 0):
+                raise ValueError(f"delays must be finite and >= 0 s, got {tau!r}")
+            sys_ij = DelaySystem(gain * template.a0, tuple((tau, gain * m) for _, m in template.delayed),
+                                 template.names, tuple(gain * r for r in template.exact_roots))
+            out[i, j] = rightmost_roots(sys_ij, n_roots=1, order=order).abscissa
+    return out
+
+
+def pade_closed_loop(system: DelaySystem, pade_order: int):
+    """The LTI model with every delay replaced by its Padé approximant, built with python-control.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        The DDE.
+    pade_order : int
+        Degree of each Padé approximant (1 to 12; higher orders are ill-conditioned in python-control).
+
+    Returns
+    -------
+    control.StateSpace
+        The closed loop ``G = (A0, [A_1 ... A_k], I, 0)`` with positive feedback through the Padé blocks;
+        its poles approximate the rightmost characteristic roots.
+
+    Raises
+    ------
+    ValueError
+        If `pade_order` is outside 1..12.
+
+    Notes
+    -----
+    Approximates eqs. (25)-(27) of Palafox & Spong by ``exp(-s tau) ~ pade(tau, order)``.
+    """
+    import control
+
+    if not isinstance(pade_order, (int, np.integer)) or not 1 <= pade_order <= 12:
+        raise ValueError(f"pade_order must be a whole number in 1..12, got {pade_order!r}")
+    n = system.n
+    b = np.hstack([m for _, m in system.delayed]) if system.delayed else np.zeros((n, 0))
+    plant = control.ss(system.a0, b, np.eye(n), np.zeros((n, b.shape[1])))
+    if not system.delayed:
+        return plant
+    blocks = []
+    for tau, _ in system.delayed:
+        num, den = control.pade(tau, pade_order)
+        p = control.tf2ss(num, den)
+        blocks.append((np.kron(np.eye(n), p.A), np.kron(np.eye(n), p.B), np.kron(np.eye(n), p.C),
+                       np.kron(np.eye(n), p.D)))
+    a = _blockdiag([blk[0] for blk in blocks])
+    bb = np.vstack([blk[1] for blk in blocks])
+    c = _blockdiag([blk[2] for blk in blocks])
+    d = np.vstack([blk[3] for blk in blocks])
+    delay_blocks = control.ss(a, bb, c, d)
+    return control.feedback(plant, delay_blocks, sign=1)
+
+
+_WINDOW = 0.5
+"""Eigenvalues of the order-M generator with ``|Im lambda| tau_max > _WINDOW M`` are not trusted."""
+
+DEFAULT_ORDER = 24
+"""Default Chebyshev order: the rightmost roots of the paper's network to round-off after Newton (see tests)."""
+
+
+def _default_order(system: DelaySystem) -> int:
+    """The default Chebyshev order (`DEFAULT_ORDER`)."""
+    del system
+    return DEFAULT_ORDER
+
+
+def _residual(system: DelaySystem, lam: complex) -> float:
+    s = np.linalg.svd(system.characteristic_matrix(lam), compute_uv=False)
+    return float(s[-1] / (abs(lam) + system.scale()))
+
+
+def _distinct(roots: np.ndarray, exact: tuple) -> np.ndarray:
+    """Indices of roots after dropping Newton duplicates (two starts that reached the same root)."""
+    keep: list[int] = []
+    n_exact = len(exact)
+    n_disc = len(roots) - n_exact
+    for i in range(len(roots)):
+        if i < n_disc and any(abs(roots[i] - roots[j]) < 1e-9 * (1 + abs(roots[i])) for j in keep):
+            continue
+        keep.append(i)
+    return np.array(keep, dtype=int)
+
+
+@lru_cache(maxsize=32)
+def _cheb(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev extremal nodes ``x_j = cos(j pi / M)`` and the differentiation matrix (Trefethen)."""
+    x = np.cos(np.pi * np.arange(m + 1) / m)
+    c = np.ones(m + 1)
+    c[0] = c[-1] = 2.0
+    c *= (-1.0) ** np.arange(m + 1)
+    dxm = x[:, None] - x[None, :]
+    d = np.outer(c, 1.0 / c) / (dxm + np.eye(m + 1))
+    d -= np.diag(d.sum(axis=1))
+    x.flags.writeable = False
+    d.flags.writeable = False
+    return x, d
+
+
+def _barycentric(x: np.ndarray, xi: float) -> np.ndarray:
+    """Weights ``l_j(xi)`` of the Lagrange interpolant on Chebyshev extremal nodes (barycentric formula)."""
+    m = len(x) - 1
+    w = (-1.0) ** np.arange(m + 1)
+    w[0] *= 0.5
+    w[-1] *= 0.5
+    diff = xi - x
+    hit = np.flatnonzero(np.abs(diff) < 1e-14)
+    if hit.size:
+        out = np.zeros(m + 1)
+        out[hit[0]] = 1.0
+        return out
+    terms = w / diff
+    return terms / terms.sum()
+
+
+def _blockdiag(mats: list[np.ndarray]) -> np.ndarray:
+    rows = sum(m.shape[0] for m in mats)
+    cols = sum(m.shape[1] for m in mats)
+    out = np.zeros((rows, cols))
+    r = c = 0
+    for m in mats:
+        out[r:r + m.shape[0], c:c + m.shape[1]] = m
+        r += m.shape[0]
+        c += m.shape[1]
+    return out
