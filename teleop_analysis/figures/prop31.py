@@ -6,6 +6,7 @@ import math
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from .. import closed_form
 from ..unicycle import HARD_CASES, measured_order, rk4_errors, simulate_adaptive
@@ -138,6 +139,7 @@ def draw_convergence_order(names=FIGURE_CASES):
             ax.loglog(h, err, "o-", color=f"C{i}", ms=3, label=f"{name}: order {measured_order(h, err):.2f}")
             if i == 0:
                 ax.loglog(h, err[0] * (h / h[0]) ** 4, "k:", lw=0.8, label="slope 4")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels of a short log axis overlap
         ax.set_xlabel("step h (s)")
         ax.set_ylabel("max |RK4 - closed form| (m, rad)")
         ax.legend(fontsize=6)
