@@ -175,3 +175,18 @@ def test_full_state_is_bounded_as_prop31_says(rng):
         assert np.all(np.hypot(tr.x_p - target[0], tr.y_p - target[1]) <= r0 + slack)
         np.testing.assert_allclose(np.hypot(tr.x_p - tr.x_c, tr.y_p - tr.y_c), abs(d), atol=slack)
         assert np.all(np.abs(tr.phi - state0[2]) <= min(math.pi, r0 / abs(d)) + slack)
+
+
+def test_printed_formula_with_target_behind_solves_34_with_r_negated():
+    # e_x < 0: arctan(e_y/e_x) = gamma -/+ pi, so the printed phi(t) solves phi' = +(k/d) r sin(phi - gamma):
+    # (34) with r -> -r. Checked by central differences (error O(dt^2) ~ 1e-8 at dt = 1e-4, second derivative O(1))
+    state0, target, d, k = (0.0, 0.0, 0.5), (-2.0, 1.0), 0.3, 1.0
+    _, _, r0, g0 = cf.initial_geometry(state0, target, d)
+    tt = np.linspace(0.05, 3.0, 12)
+    dt = 1e-4
+    ph = cf.printed_heading(tt, state0, target, d, k)
+    dphi = (cf.printed_heading(tt + dt, state0, target, d, k) - cf.printed_heading(tt - dt, state0, target, d, k)) / (2 * dt)
+    flipped = +(k / d) * r0 * np.exp(-k * tt) * np.sin(ph - g0)
+    true_34 = -(k / d) * r0 * np.exp(-k * tt) * np.sin(ph - g0)
+    np.testing.assert_allclose(dphi, flipped, rtol=0, atol=1e-6, err_msg="printed phi(t) vs (34) with -r")
+    assert np.max(np.abs(dphi - true_34)) > 1e-2  # and it does not solve the true (34)
