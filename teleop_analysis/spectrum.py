@@ -370,21 +370,24 @@ def newton_refine(system: DelaySystem, lam0: complex, tol: float = 1e-14, maxite
     lam = complex(lam0)
     eye = np.eye(system.n)
     it = 0
-    for it in range(1, maxiter + 1):
-        delta = system.characteristic_matrix(lam)
-        ddelta = eye.astype(complex)
-        for tau, mat in system.delayed:
-            ddelta = ddelta + tau * mat * np.exp(-lam * tau)
-        try:
-            tr = np.trace(np.linalg.solve(delta, ddelta))
-        except np.linalg.LinAlgError:
-            break  # Delta exactly singular: lam is a root to working precision
-        if tr == 0 or not np.isfinite(tr):
-            break
-        step = 1.0 / tr
-        lam = lam - step
-        if abs(step) <= tol * (1.0 + abs(lam)):
-            break
+    with np.errstate(over="ignore", invalid="ignore"):  # far left, exp(-lambda tau) overflows: stop there
+        for it in range(1, maxiter + 1):
+            delta = system.characteristic_matrix(lam)
+            ddelta = eye.astype(complex)
+            for tau, mat in system.delayed:
+                ddelta = ddelta + tau * mat * np.exp(-lam * tau)
+            if not (np.all(np.isfinite(delta)) and np.all(np.isfinite(ddelta))):
+                break
+            try:
+                tr = np.trace(np.linalg.solve(delta, ddelta))
+            except np.linalg.LinAlgError:
+                break  # Delta exactly singular: lam is a root to working precision
+            if tr == 0 or not np.isfinite(tr):
+                break
+            step = 1.0 / tr
+            lam = lam - step
+            if abs(step) <= tol * (1.0 + abs(lam)):
+                break
     return lam, _residual(system, lam), it
 
 
@@ -598,7 +601,11 @@ def _default_order(system: DelaySystem) -> int:
 
 
 def _residual(system: DelaySystem, lam: complex) -> float:
-    s = np.linalg.svd(system.characteristic_matrix(lam), compute_uv=False)
+    with np.errstate(over="ignore", invalid="ignore"):
+        delta = system.characteristic_matrix(lam)
+    if not np.all(np.isfinite(delta)):
+        return math.inf
+    s = np.linalg.svd(delta, compute_uv=False)
     return float(s[-1] / (abs(lam) + system.scale()))
 
 

@@ -1,0 +1,48 @@
+"""Sec. IV claims: verdicts, and the independent predictions behind them (consensus value, speed ceiling)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from derivations.section4 import SEC5_OUTPUTS, consensus_value, simulate_linear, speed_limit
+from teleop_analysis.graph import Graph, paper_graph
+from teleop_analysis.spectrum import stability_chart
+
+
+@pytest.mark.parametrize("claim_id,verdict", [
+    ("sec4b-graph", "verified"), ("prop4.3", "conditional"), ("prop4.3-lasalle", "conditional"),
+    ("prop4.3-anchor", "refuted"), ("assumption4.2", "conditional"), ("prop4.3-decay-rate", "numerically-supported"),
+    ("property1", "numerically-supported"), ("property2", "numerically-supported"), ("property3", "verified"),
+    ("convergence-speed", "conditional"),
+])
+def test_verdicts(ledger, claim_id, verdict):
+    assert ledger[claim_id].verdict.value == verdict
+
+
+def test_consensus_value_by_hand():
+    """Fig. 4, N = 3, K = 10, T = 0.5, K_o = 0: n = 5, sum K T over 8 directed links = 40; robots have degree 1, so
+    c_y = (-4 + 5 * (-4)) / 45."""
+    g = Graph(paper_graph(3).nodes, paper_graph(3).edges, {})
+    q0 = np.array([SEC5_OUTPUTS.get(k, (0.0, 0.0)) for k in g.names])
+    np.testing.assert_allclose(consensus_value(g, q0), [0.0, -24.0 / 45.0], rtol=0, atol=1e-15)
+
+
+def test_unanchored_network_reaches_the_consensus_value():
+    g = Graph(paper_graph(2, 4.0, 0.4, robot_delays=[0.4, 0.8]).nodes,
+              paper_graph(2, 4.0, 0.4, robot_delays=[0.4, 0.8]).edges, {})
+    outputs = {"m": (0.5, 1.0), "r1": (3.0, -1.0), "r2": (-2.0, 0.3)}
+    res = simulate_linear(g, horizon=60.0, outputs=outputs, step=0.02)
+    q0 = np.array([outputs.get(k, (0.0, 0.0)) for k in g.names])
+    final = np.array([res.outputs[k][-1] for k in res.nodes])
+    # 1e-4 m: RK4 global error at h = 0.02 s with rates up to 8 1/s, plus the slowest mode's remainder at 60 s
+    np.testing.assert_allclose(final, np.repeat(consensus_value(g, q0)[None, :], 4, axis=0), atol=1e-4)
+
+
+@pytest.mark.parametrize("n", [1, 3, 10])
+def test_speed_ceiling_bounds_the_rate_and_is_approached(n):
+    tau = 0.5
+    rates = -stability_chart([1.0, 10.0, 100.0, 1e4], [tau], n)[:, 0]
+    assert np.all(np.diff(rates) > 0), "rate must grow with K"
+    assert np.all(rates < speed_limit(n) / tau)
+    assert rates[-1] > 0.995 * speed_limit(n) / tau
