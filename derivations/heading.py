@@ -196,6 +196,7 @@ def _phi_of_t() -> Claim:
     rhs34 = printed.EQ34.expr.subs({r: printed.R_OF_T.expr, gamma: gamma_0})
     ode = prove_zero(sp.expand_trig(sp.diff(pr, t) - rhs34.subs(phi, pr)))
     at0 = sp.simplify(printed.PHI_OF_T.expr.subs(t, 0))
+    mod2pi = prove_zero(sp.Matrix([sp.cos(at0) - sp.cos(phi_0), sp.sin(at0) - sp.sin(phi_0)]))
     # the robust form (d > 0 branch: Min(log a, 0) = log a) satisfies (34) too, for every winding n
     a = sp.exp(h.log_a)
     robust = 2 * sp.pi * _n + 2 * sp.atan2(a * sp.sin(w_0 / 2), sp.cos(w_0 / 2))
@@ -204,7 +205,7 @@ def _phi_of_t() -> Claim:
     at_pi = sp.simplify(h.theta_robust.subs(w_0, sp.pi) - theta_0)
     # numeric witness of the branch problem: theta_0 = 4 rad is outside (-pi, pi)
     wrap = sp.N(printed.PHI_OF_T.expr.subs({t: 0, phi_0: 4, gamma_0: 0}))
-    ok = lt.proved and la.proved and ode.holds and ode_r.holds and at_pi == 0
+    ok = lt.proved and la.proved and ode.holds and ode_r.holds and at_pi == 0 and mod2pi.holds
     return Claim(
         id="eq34-phi",
         equation="App. A (unnumbered, after (34))",
@@ -226,8 +227,10 @@ def _phi_of_t() -> Claim:
         evidence=f"sympy: integral of 1/sin(theta) = {antider}; d/dtheta log tan(theta/2) - 1/sin(theta): "
                  f"{lt.detail}. Integral of -(k/d) r(s) over [0, t] = {sp.sstr(log_a_expected)}, equal to the "
                  f"model's log a: {la.detail}. Printed phi(t) in (34) (tan(theta_0/2) as a symbol): {ode.detail}; "
-                 f"printed phi(0) = {at0}, which at phi_0 = 4, gamma_0 = 0 is {float(wrap):.6f} = 4 - 2 pi. The "
-                 f"robust form in (34) for every winding n (d > 0 branch): {ode_r.detail}; at w_0 = pi it minus "
+                 f"printed phi(0) = {at0}; its cos and sin minus those of phi_0 (phi(0) = phi_0 modulo 2 pi): "
+                 f"{mod2pi.detail}; at phi_0 = 4, gamma_0 = 0 is {float(wrap):.6f} = 4 - 2 pi. The "
+                 f"robust form in (34) for every winding n (d > 0 branch; for d < 0 the model scales both atan2 "
+                 f"arguments by e^(-log a) > 0, the same angle): {ode_r.detail}; at w_0 = pi it minus "
                  f"theta_0 is {at_pi}.",
     )
 
