@@ -41,6 +41,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="do not execute the notebooks (the page then links none)")
     p.add_argument("--jobs", type=int, default=2, help="notebooks executed at once (default 2)")
     p.set_defaults(func=_report)
+
+    from .cli_section5 import add_parsers as _section5_parsers
+
+    _section5_parsers(sub)  # simulate, figures
     return parser
 
 
@@ -117,8 +121,11 @@ def _report(args) -> int:
 
 def _report_page(args, out, ledger):
     """Steps 3-4 of ``report``: execute and render the notebooks, write ``index.html``, check its links."""
+    from .cli_section5 import report_section5
     from .html import check_page, render_notebooks, write_index
 
+    print("  drawing section5_animation (GIF); saving the Section V run under section5/", flush=True)
+    report_section5(out)
     print("[3/4] notebooks", flush=True)
     pages = []
     if not args.skip_notebooks:
