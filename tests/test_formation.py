@@ -89,3 +89,16 @@ def test_bad_points_are_refused():
 def test_robot_at_the_formation_point_has_zero_length():
     s = default_shape([(0.0, 0.0)])
     assert s.lengths[0] == 0.0 and s.angles[0] == 0.0
+
+
+@pytest.mark.parametrize("claim_id,verdict", [
+    ("eq13", "verified"), ("eq14", "verified"), ("eq14-convergence", "conditional"), ("eq15", "verified"),
+    ("eq16", "verified"), ("eq15-rigid", "verified"), ("eq16-shape", "conditional"),
+])
+def test_verdicts(ledger, claim_id, verdict):
+    assert ledger[claim_id].verdict.value == verdict, ledger[claim_id].evidence
+
+
+def test_shape_claim_names_the_bearing_reading(ledger):
+    claim = ledger["eq16-shape"]
+    assert "BEARING" in claim.conditions[0] and "atan2" in claim.correct_form

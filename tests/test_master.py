@@ -67,3 +67,23 @@ def test_bad_gains_are_refused(gains, match):
 def test_bad_positions_are_refused():
     with pytest.raises(ValueError, match="master_position"):
         rest_operator_force([0.0, 0.0, 0.0], [0.0, 0.0], 1.0, 1.0, 1.0)
+
+
+@pytest.mark.parametrize("claim_id,verdict", [
+    ("eq21", "conditional"), ("eq22", "conditional"), ("eq23", "conditional"), ("eq24", "verified"),
+    ("eq32", "refuted"), ("eq32-text", "refuted"), ("property2-rest", "conditional"),
+    ("property3-rest", "refuted"), ("property3-words", "refuted"), ("property3-master-force", "conditional"),
+])
+def test_verdicts(ledger, claim_id, verdict):
+    assert ledger[claim_id].verdict.value == verdict, ledger[claim_id].evidence
+
+
+def test_printed_rest_forces_against_hand_values():
+    # independent numbers: x_m = (1, 0), q_f(t-T) = (0, 0), K = 1, K_m = 2, K_o = 3
+    # correct: F_h = K_m K (x_m - q_f) + K_o x_m = 2 + 3 = 5; after (32) printed: 2 - 3 = -1; 'in other words': -2 - 3 = -5
+    from teleop_analysis.model.printed import master as printed
+    vals = {x_m: 1, y_m: 0, x_fT: 0, y_fT: 0, K_c: 1, K_m: 2, K_o: 3}
+    assert rest_operator_force([1.0, 0.0], [0.0, 0.0], 1.0, 2.0, 3.0)[0] == 5.0
+    assert printed.PROPERTY3_REST.expr[0].subs(vals) == -1
+    assert printed.PROPERTY3_REST_WORDS.expr[0].subs(vals) == -5
+    assert printed.PROPERTY2_REST.expr[0].subs(vals) == 5

@@ -134,3 +134,23 @@ def test_bad_cap_saturation_and_points_are_refused():
         obstacle_gradient([0.0, 0.0, 1.0], OBS, R, RA)
     with pytest.raises(ValueError, match="obstacle must be"):
         obstacle_potential([0.0, 0.0], (np.nan, 0.0), R, RA)
+
+
+@pytest.mark.parametrize("claim_id,verdict", [
+    ("eq17", "verified"), ("eq18", "verified"), ("eq19", "verified"), ("eq19-domain", "refuted"),
+    ("eq19-singular", "verified"), ("eq19-direction", "verified"), ("eq19-continuity", "verified"),
+    ("eq20", "conditional"),
+])
+def test_verdicts(ledger, claim_id, verdict):
+    assert ledger[claim_id].verdict.value == verdict, ledger[claim_id].evidence
+
+
+def test_domain_refutation_says_no_repulsion_inside(ledger):
+    claim = ledger["eq19-domain"]
+    assert "0 <= eta < r" in claim.correct_form and "empty set" in claim.correct_form
+    assert any("OUTSIDE the avoidance radius" in c for c in ledger["eq20"].conditions)
+
+
+def test_printed_potential_is_zero_inside_the_avoidance_radius():
+    # independent check of the refutation: the printed (17) at eta = 1 < r = 2.5 is exactly 0
+    assert _printed_U(np.array([0.0, 1.0, 2.0])).tolist() == [0.0, 0.0, 0.0]

@@ -314,7 +314,7 @@ def heading_shape(robot_points: Sequence[Sequence[float]], robot_headings: Seque
     -------
     FormationShape
         In general its set points at t = 0 are NOT the robots' initial points (for Sec. V's robots they are
-        a reflection of the layout); kept to show what the literal reading implies.
+        several metres away); kept to show what the literal reading implies.
 
     Raises
     ------
