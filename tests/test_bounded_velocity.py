@@ -116,3 +116,16 @@ def test_refutations_carry_the_corrections(ledger):
     assert "k k1/(k2 + P)" in ledger["eq12-ges"].correct_form and "k k1/k2" in ledger["eq12-ges"].correct_form
     assert any("constant" in c for c in ledger["eq12-limits7"].conditions)
     assert any("u = (u_x, u_y)" in c for c in ledger["eq9"].conditions)
+
+
+@pytest.mark.parametrize("name", ["bounded_velocity_error", "bounded_velocity_speed"])
+def test_report_figures_draw_with_labelled_axes(name):
+    import matplotlib.pyplot as plt
+
+    from teleop_analysis.figures import section3
+
+    spec = {s.name: s for s in section3.figures()}[name]
+    fig = spec.draw()
+    ax = fig.axes[0]
+    assert "(s)" in ax.get_xlabel() and "(m" in ax.get_ylabel() and ax.get_legend() is not None
+    plt.close(fig)

@@ -87,3 +87,15 @@ def test_printed_rest_forces_against_hand_values():
     assert printed.PROPERTY3_REST.expr[0].subs(vals) == -1
     assert printed.PROPERTY3_REST_WORDS.expr[0].subs(vals) == -5
     assert printed.PROPERTY2_REST.expr[0].subs(vals) == 5
+
+
+def test_report_figure_draws_with_labelled_axes():
+    import matplotlib.pyplot as plt
+
+    from teleop_analysis.figures import section3
+
+    spec = {s.name: s for s in section3.figures()}["master_rest_force"]
+    fig = spec.draw()
+    ax = fig.axes[0]
+    assert "(m)" in ax.get_xlabel() and "(N)" in ax.get_ylabel() and ax.get_legend() is not None
+    plt.close(fig)

@@ -154,3 +154,16 @@ def test_domain_refutation_says_no_repulsion_inside(ledger):
 def test_printed_potential_is_zero_inside_the_avoidance_radius():
     # independent check of the refutation: the printed (17) at eta = 1 < r = 2.5 is exactly 0
     assert _printed_U(np.array([0.0, 1.0, 2.0])).tolist() == [0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("name", ["potential_field", "potential_profile"])
+def test_report_figures_draw_with_labelled_axes(name):
+    import matplotlib.pyplot as plt
+
+    from teleop_analysis.figures import section3
+
+    spec = {s.name: s for s in section3.figures()}[name]
+    fig = spec.draw()
+    ax = fig.axes[0]
+    assert "(m)" in ax.get_xlabel() and ax.get_ylabel() and ax.get_legend() is not None
+    plt.close(fig)
