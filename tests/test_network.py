@@ -39,7 +39,8 @@ def test_paper_scenario_has_the_papers_values():
     assert (r1.x, r1.y) == (3.0, -3.0) and math.isclose(r1.phi, 5 * math.pi / 4, rel_tol=1e-15)
     assert (r2.x, r2.y) == (-3.0, -3.0) and math.isclose(r2.phi, 3 * math.pi / 4, rel_tol=1e-15)
     assert (r3.x, r3.y, r3.phi) == (0.0, 2.0, 0.0)
-    assert (net.node("m").x, net.node("m").y, net.node("f").x, net.node("f").y) == (0, 0, 0, 0)
+    q0 = net.initial_outputs()  # "The master and formation start at the origin": their outputs (controlled points)
+    np.testing.assert_allclose(q0[:2], 0.0, atol=1e-15, err_msg="master and formation outputs start at the origin")
     assert (net.potential.R, net.potential.r) == (6.5, 2.5)
     fixed, moving = net.obstacles
     assert (fixed.x(7.0), fixed.y(7.0)) == (0.0, -8.0)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..model.nonlinear_network import network_model
 from ..network import Network
-from .core import Plan, build_plan
+from .core import Plan, _cols, build_plan
 from .settings import Settings
 
 __all__ = ["horizon_function", "sweep", "SweepResults", "sensitivity", "Sensitivity", "sync_error"]
@@ -280,20 +280,3 @@ def sensitivity(network: Network, settings: Settings, parameters=None, initial_s
     val, dp, dx = fn(xv, pv)
     return Sensitivity(float(val), np.asarray(dp).ravel(), np.asarray(dx).ravel(),
                        tuple(map(str, model.parameters)), model.state_labels)
-
-
-def _cols(blocks, starts, a, count):
-    """Columns ``a .. a + count - 1`` of the horizontal concatenation of `blocks` (first columns `starts`)."""
-    pieces, need = [], count
-    for blk, s in zip(blocks, starts):
-        width = blk.shape[1]
-        if a >= s + width or need == 0:
-            continue
-        lo = max(a, s) - s
-        hi = min(width, lo + need)
-        pieces.append(blk[:, lo:hi])
-        need -= hi - lo
-        a = s + hi
-    if need:
-        raise RuntimeError("history columns beyond the computed intervals")  # cannot happen when m >= L
-    return ca.horzcat(*pieces) if len(pieces) > 1 else pieces[0]

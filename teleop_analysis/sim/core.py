@@ -16,8 +16,9 @@ needs. The history for ``t <= 0`` is constant, with zero derivative.
 from __future__ import annotations
 
 import math
+import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import casadi as ca
@@ -133,6 +134,46 @@ class Plan:
     interval: ca.Function
     post: ca.Function
     info: dict
+    _segments: dict = field(default_factory=dict, repr=False)
+
+    def segment(self, K: int) -> ca.Function:
+        """``K`` intervals chained as nested casadi calls: ``seg(Xw, Fwa, Fwb, W, p) -> (X, F)`` (cached).
+
+        ``Xw``, ``Fwa``, ``Fwb`` are the ``H + 1`` stored columns up to the segment's start (``Fwb`` is the
+        derivative seen from the history side, which differs from ``Fwa`` only at ``t = 0``); ``W`` the
+        exogenous inputs of its ``K L`` steps (`stage_times`). Outputs the ``K L`` new columns. Only the window
+        and the results cross between Python and casadi, which is what makes the run fast; with
+        ``settings.compile`` the segment is compiled to C by casadi's JIT.
+        """
+        if K in self._segments:
+            return self._segments[K]
+        n_x, L, H = self.n_x, self.L, self.history_columns
+        Xw, Fwa, Fwb = (ca.MX.sym(n, n_x, H + 1) for n in ("Xw", "Fwa", "Fwb"))
+        W = ca.MX.sym("W", self.interval.size1_in(3), K * L)
+        p = ca.MX.sym("p", self.interval.size1_in(4))
+        xs, fas, fbs, starts = [Xw], [Fwa], [Fwb], [0]
+        for i in range(K):
+            n0 = H + i * L  # local column of the interval's first point
+            rows = []
+            for m, idx in self.groups:
+                sel = idx.tolist()
+                xa, fa = _cols(xs, starts, n0 - m, L), _cols(fas, starts, n0 - m, L)
+                xb, fb = _cols(xs, starts, n0 - m + 1, L), _cols(fbs, starts, n0 - m + 1, L)
+                rows.extend((xa[sel, :], fa[sel, :], xb[sel, :], fb[sel, :]))
+            hist = ca.vertcat(*rows) if rows else ca.MX.zeros(0, L)
+            xn, fn = self.interval(xs[-1][:, -1], fas[-1][:, -1], hist, W[:, i * L:(i + 1) * L], p)
+            starts.append(starts[-1] + xs[-1].shape[1])
+            xs.append(xn)
+            fas.append(fn)
+            fbs.append(fn)
+        opts = {}
+        if self.settings.compile:
+            opts = {"jit": True, "compiler": "shell", "jit_cleanup": True,
+                    "jit_options": {"flags": ["-O1"], "verbose": False, "directory": tempfile.gettempdir()}}
+        fun = ca.Function(f"segment{K}", [Xw, Fwa, Fwb, W, p], [ca.horzcat(*xs[1:]), ca.horzcat(*fas[1:])],
+                          ["Xw", "Fwa", "Fwb", "W", "p"], ["X", "F"], opts)
+        self._segments[K] = fun
+        return fun
 
     @property
     def n_x(self) -> int:
@@ -259,6 +300,23 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
     return Plan(model, settings, h, method, groups, L, f, step, interval, post, info)
 
 
+def _cols(blocks, starts, a, count):
+    """Columns ``a .. a + count - 1`` of the horizontal concatenation of `blocks` (first columns `starts`)."""
+    pieces, need = [], count
+    for blk, s in zip(blocks, starts):
+        width = blk.shape[1]
+        if a >= s + width or need == 0:
+            continue
+        lo = max(a, s) - s
+        hi = min(width, lo + need)
+        pieces.append(blk[:, lo:hi])
+        need -= hi - lo
+        a = s + hi
+    if need:  # cannot happen: every delay is at least one interval
+        raise RuntimeError("history columns beyond the computed intervals")
+    return ca.horzcat(*pieces) if len(pieces) > 1 else pieces[0]
+
+
 def _hermite(xa, fa, xb, fb, theta, h):
     """Cubic Hermite on one step at ``t_a + theta h``: O(h^4) from two values and two derivatives."""
     t2, t3 = theta * theta, theta ** 3
@@ -295,11 +353,18 @@ def _rk4_step(f, groups, n_x, n_w, h):
 
 
 def _gauss_step(f, groups, n_x, n_w, h, settings):
-    x, fx = ca.MX.sym("x", n_x), ca.MX.sym("xdot", n_x)
-    hist = ca.MX.sym("hist", sum(4 * len(i) for _, i in groups))
-    w = ca.MX.sym("w", 3 * n_w)
-    p = ca.MX.sym("p", f.size1_in(f.n_in() - 1))
-    kk = ca.MX.sym("K", 2 * n_x)
+    """2-stage Gauss-Legendre: a direct sparse linear solve when the rhs is affine in the state, else Newton."""
+    sym = ca.SX
+    x = sym.sym("x", n_x)
+    if ca.depends_on(ca.jacobian(f(x, *[sym.sym("z", len(i)) for _, i in groups], sym.sym("w", n_w),
+                                   sym.sym("p", f.size1_in(f.n_in() - 1))), x), x):
+        sym = ca.MX  # nonlinear: Newton through a rootfinder (MX only)
+        x = sym.sym("x", n_x)
+    fx = sym.sym("xdot", n_x)
+    hist = sym.sym("hist", sum(4 * len(i) for _, i in groups))
+    w = sym.sym("w", 3 * n_w)
+    p = sym.sym("p", f.size1_in(f.n_in() - 1))
+    kk = sym.sym("K", 2 * n_x)
     parts = _split_hist(hist, groups)
     k1, k2 = kk[:n_x], kk[n_x:]
     res = []
@@ -307,11 +372,30 @@ def _gauss_step(f, groups, n_x, n_w, h, settings):
         zi = [_hermite(*pt, ci, h) for pt in parts]
         xi = x + h * (_GAUSS_A[i][0] * k1 + _GAUSS_A[i][1] * k2)
         res.append(kk[i * n_x:(i + 1) * n_x] - f(xi, *zi, w[i * n_w:(i + 1) * n_w], p))
-    g = ca.Function("gauss_residual", [kk, x, hist, w, p], [ca.vertcat(*res)])
-    solver = ca.rootfinder("gauss_stages", "newton", g, {"abstol": settings.newton_tol,
-                                                         "max_iter": settings.newton_max_iter,
-                                                         "error_on_fail": True})
-    kstar = solver(ca.vertcat(fx, fx), x, hist, w, p)
+    res = ca.vertcat(*res)
+    if sym is ca.SX:
+        # Affine in K: res = M K + r0 with M constant in K.
+        M = ca.jacobian(res, kk)
+        r0 = ca.substitute(res, kk, ca.DM.zeros(2 * n_x))
+        jac = ca.jacobian(f(x, *[pt[0] for pt in parts], w[:n_w], p), x)
+        if jac.sparsity().is_diag() or jac.nnz() == 0:
+            # The undelayed part is diagonal (every coupling delayed, as in (25)-(27)): M is a 2x2 block per
+            # state component, solved in closed form (Cramer), elementwise.
+            i = list(range(n_x))
+            a11, a12 = M[i, i], M[i, [n_x + j for j in i]]
+            a21, a22 = M[[n_x + j for j in i], i], M[[n_x + j for j in i], [n_x + j for j in i]]
+            a11, a12, a21, a22 = (ca.diag(a) for a in (a11, a12, a21, a22))
+            b1, b2 = -r0[:n_x], -r0[n_x:]
+            det = a11 * a22 - a12 * a21
+            kstar = ca.vertcat((a22 * b1 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det)
+        else:
+            kstar = ca.solve(M, -r0)  # zero-delay couplings: casadi's sparse symbolic QR
+    else:
+        g = ca.Function("gauss_residual", [kk, x, hist, w, p], [res])
+        solver = ca.rootfinder("gauss_stages", "newton", g, {"abstol": settings.newton_tol,
+                                                             "max_iter": settings.newton_max_iter,
+                                                             "error_on_fail": True})
+        kstar = solver(ca.vertcat(fx, fx), x, hist, w, p)
     x1 = x + h * 0.5 * (kstar[:n_x] + kstar[n_x:])
     zend = [pt[2] for pt in parts]
     f1 = f(x1, *zend, w[2 * n_w:], p)

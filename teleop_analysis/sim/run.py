@@ -83,24 +83,30 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     w0 = model.exogenous_values(np.array([0.0]))[:, 0]
     F[:, H] = np.asarray(plan.f(x0, *z0, w0, p)).ravel()
     _check(X[:, H:H + 1], 0, plan, settings)
-    iterator = range(n_int)
+    K = max(1, min(n_int, settings.segment_steps // L))
+    bounds = list(range(0, n_int, K))
+    iterator = bounds
     if settings.progress:
         from tqdm import tqdm
-        iterator = tqdm(iterator, desc="delay intervals", unit="interval")
+        iterator = tqdm(bounds, desc="segments", unit="segment")
     for i in iterator:
+        k = min(K, n_int - i)
         n0 = i * L
-        hist = plan.history_block(X, F, n0, L)
-        w = plan.stage_times(n0, L)
+        seg = plan.segment(k)
+        Xw, Fwa = X[:, n0:n0 + H + 1], F[:, n0:n0 + H + 1]
+        Fwb = Fwa.copy()
+        if n0 == 0:
+            Fwb[:, H] = 0.0  # the constant history's derivative at t = 0
         try:
-            xs, fs = plan.interval(X[:, H + n0], F[:, H + n0], hist, w, p)
+            xs, fs = seg(Xw, Fwa, Fwb, plan.stage_times(n0, k * L), p)
         except RuntimeError as exc:
             raise SimulationDivergedError(
-                f"simulation failed in t = [{n0 * h:.6g}, {(n0 + L) * h:.6g}] s: the {plan.method} step could not "
-                f"be completed ({str(exc).splitlines()[-1][:200]}); try a smaller settings.step") from None
+                f"simulation failed in t = [{n0 * h:.6g}, {(n0 + k * L) * h:.6g}] s: the {plan.method} step could "
+                f"not be completed ({str(exc).splitlines()[-1][:200]}); try a smaller settings.step") from None
         xs, fs = np.asarray(xs), np.asarray(fs)
         _check(xs, n0 + 1, plan, settings)
-        X[:, H + n0 + 1:H + n0 + L + 1] = xs
-        F[:, H + n0 + 1:H + n0 + L + 1] = fs
+        X[:, H + n0 + 1:H + n0 + k * L + 1] = xs
+        F[:, H + n0 + 1:H + n0 + k * L + 1] = fs
     run_seconds = time.perf_counter() - t0
     times = np.arange(n_steps + 1) * h
     cols = slice(H, H + n_steps + 1)

@@ -43,7 +43,11 @@ class Settings:
     divergence_limit : float
         A state component beyond this magnitude (or non-finite) stops the run with an error saying where.
     progress : bool
-        Show a tqdm progress bar over delay intervals.
+        Show a tqdm progress bar over segments of delay intervals.
+    compile : bool
+        Compile each segment of intervals to C with casadi's JIT (needs a C compiler; costs a compile).
+    segment_steps : int
+        About how many steps one casadi call advances (whole delay intervals, at least one).
     """
 
     horizon: float = 10.0
@@ -56,6 +60,8 @@ class Settings:
     newton_max_iter: int = 30
     divergence_limit: float = 1e8
     progress: bool = False
+    compile: bool = False
+    segment_steps: int = 2000
 
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
@@ -73,6 +79,8 @@ class Settings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"settings.{name} must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.segment_steps, int) and self.segment_steps >= 1):
+            raise ValueError(f"settings.segment_steps must be an integer >= 1, got {self.segment_steps!r}")
         if not (isinstance(self.newton_max_iter, int) and self.newton_max_iter >= 1):
             raise ValueError(f"settings.newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")
 
