@@ -36,9 +36,10 @@
 #   means that this error is gone. The outputs themselves stay apart while the master moves (a lag, below).
 
 # %%
+import base64
 from pathlib import Path
 
-from IPython.display import Image, display
+from IPython.display import HTML, display
 from PIL import Image as PILImage
 
 from derivations import section5 as section5_claims
@@ -91,7 +92,10 @@ fig5.draw_errors(run)
 frames = Path("section5_frames")
 frames.mkdir(exist_ok=True)
 gif = fig5.write_animation(frames, run)
-display(Image(filename=str(gif)))
+# an <img> with the GIF inline: every notebook front end and the HTML export show it (a bare image/gif output
+# is not rendered by nbconvert's templates)
+display(HTML(f'<img src="data:image/gif;base64,{base64.b64encode(gif.read_bytes()).decode()}" '
+             'alt="Section V run, animated" width="350">'))
 
 # %% [markdown]
 # ## Which statements of Sec. V the run reproduces
