@@ -195,3 +195,35 @@ def test_pade_order_is_checked(bad):
 def test_chart_checks_its_grid(gains, delays, match):
     with pytest.raises(ValueError, match=match):
         stability_chart(gains, delays)
+
+
+# ---- command line ----------------------------------------------------------------------------------------------
+
+def test_cli_prints_roots_and_abscissa(capsys):
+    from teleop_analysis.cli import main
+
+    assert main(["stability", "--roots", "3"]) == 0
+    out = capsys.readouterr().out
+    expected = spectral_abscissa(PAPER)
+    assert f"spectral abscissa {expected:.12g} 1/s" in out and "asymptotically stable" in out
+
+
+def test_cli_json_from_the_scenario_file(capsys):
+    import json
+
+    from teleop_analysis.cli import main
+    from teleop_analysis.network import load_network
+
+    assert main(["stability", "--json", "--roots", "2", "--set", "defaults.delay=0.25"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    graph = load_network(None, ["defaults.delay=0.25"]).graph
+    assert data["spectral_abscissa"] == pytest.approx(spectral_abscissa(graph), abs=1e-14)
+    assert len(data["roots"]) == 2 and all(r["residual"] < 1e-12 for r in data["roots"])
+
+
+def test_cli_bad_delay_is_one_line_and_status_2(capsys):
+    from teleop_analysis.cli import main
+
+    assert main(["stability", "--delay", "-0.5"]) == 2
+    err = capsys.readouterr().err
+    assert "delay must be a finite number >= 0" in err and "Traceback" not in err
