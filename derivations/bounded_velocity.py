@@ -276,8 +276,16 @@ def _eq12_limits7() -> Claim:
         dev = float(np.max(np.abs(sim.state[:, -1] - lim)))
         worst = max(worst, dev)
         rows.append(dev)
-    ok = p_ratio.proved and eta_free and gammadot == 0 and worst < 1e-6
-    _ = km, y_p, x_p, t
+    # a set point that moves and settles: the scaled and unscaled laws end at different headings
+    moving = (2 + 3 * sp.exp(-t) * sp.sin(2 * t), sp.Rational(3, 2) + sp.exp(-t))
+    start = (0.0, 0.0, 0.3)
+    s_mv = scaled_law.simulate(start, moving, prm["d"], prm["k"], prm["k1"], prm["k2"], t_final=12.0, n_steps=2400)
+    u_mv = scaled_law.simulate(start, moving, prm["d"], prm["k"], t_final=12.0, n_steps=2400, scaled=False)
+    phi_s, phi_u = float(s_mv.state[2, -1]), float(u_mv.state[2, -1])
+    gap = abs(float(np.angle(np.exp(1j * (phi_s - phi_u)))))
+    lim_final = closed_form.limit(start, (2.0, 1.5), prm["d"], prm["k"])[2]
+    gap7 = abs(float(np.angle(np.exp(1j * (phi_s - lim_final)))))
+    ok = p_ratio.proved and eta_free and gammadot == 0 and worst < 1e-6 and gap > 0.1 and gap7 > 0.1
     return Claim(
         id="eq12-limits7",
         equation="(7), (10)-(12)",
@@ -298,5 +306,9 @@ def _eq12_limits7() -> Claim:
                  f"{p_ratio.detail}; free of k, k1, k2: {eta_free}. Simulated final states (RK4, t = 8 s, h = 5 ms, "
                  f"k = 10, k1 = 1, k2 = 2, d = 0.5) against the closed-form limit of Prop. 3.1: max deviation per "
                  f"case {', '.join(f'{x:.1e}' for x in rows)} (tolerance 1e-6: the RK4 global error, C h^4 with "
-                 "|phi'| up to k k1/|d| = 20 rad/s, dominates; the residual exp(-k k1 t/k2) at t = 8 s is 4e-18).",
+                 "|phi'| up to k k1/|d| = 20 rad/s, dominates; the residual exp(-k k1 t/k2) at t = 8 s is 4e-18). "
+                 f"Moving set point (2 + 3 e^-t S(2t), 1.5 + e^-t), settling at (2, 1.5), from (0, 0, 0.3), t = 12 s: "
+                 f"final heading {phi_s:.4f} rad scaled, {phi_u:.4f} rad unscaled (apart by {gap:.3f} rad modulo "
+                 f"2 pi); (7) with the final set point gives {lim_final:.4f} rad ({gap7:.3f} rad from the scaled "
+                 "one): for a moving set point the limit depends on the scaling and is not (7).",
     )
