@@ -228,7 +228,20 @@ def _eq20() -> Claim:
     p = prove_zero(sp.expand((G.T * (c - G))[0]) - (G[0] * c[0] + G[1] * c[1] - G[0] ** 2 - G[1] ** 2))
     _ = m
     eta_s = saturation_radius(6.5, 2.5)
-    ok = p.proved
+    # (20) without the potential is the formation row of (26) (N = 3, one coordinate)
+    from teleop_analysis.model.printed import network as printed_network
+
+    row26 = printed_network.eq25_27(3).expr["f"][0]
+    by_name = {s_.name: s_ for s_ in row26.free_symbols}
+    p20 = printed.EQ20.expr.subs(printed.N_ROBOTS, 3).doit()
+    names = ["x_f", "x_m__at_f"] + [f"x_r{i}__at_f" for i in (1, 2, 3)]
+    if all(n in by_name for n in names):
+        sub = {printed.Q_F: by_name["x_f"], printed.Q_MASTER_DELAYED: by_name["x_m__at_f"], printed.GRAD_U: 0}
+        sub.update({printed.Q_DELAYED[i]: by_name[f"x_r{i}__at_f"] for i in (1, 2, 3)})
+        p26 = prove_equal(p20.subs(sub), row26)
+    else:  # the network's naming changed: say so rather than guess
+        p26 = prove_zero(sp.Symbol("unmatched_network_symbols"))
+    ok = p.proved and p26.proved
     return Claim(
         id="eq20",
         equation="(20)",
@@ -252,7 +265,8 @@ def _eq20() -> Claim:
         correct_form="Along q_f' = c - grad U: U' = grad U . c - |grad U|^2 <= |grad U| (C - |grad U|) < 0 wherever "
                      "|grad U| > C, and |grad U| -> oo as eta -> r+: so U stays bounded and eta > r for all t, for "
                      "a start with r < eta(0) and bounded coupling C.",
-        evidence=f"along q_f' = c - grad U on the band, U' = grad U . (c - grad U) = grad U . c - |grad U|^2: "
+        evidence=f"(20) with grad U = 0 against the formation row of the printed (26) (N = 3, x coordinate): "
+                 f"{p26.detail}. Along q_f' = c - grad U, U' = grad U . (c - grad U) = grad U . c - |grad U|^2: "
                  f"{p.detail}; the barrier needs |grad U| -> oo at r+ (eq19-singular). With the default cap 100 1/m at "
                  f"the paper's radii the saturation radius is {eta_s:.3f} m; Sec. V's gain K = 10 with errors of a "
                  "few metres gives |c| of order 10-100 m/s, so the cap is of the size of the coupling it must beat.",
