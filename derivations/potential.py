@@ -241,7 +241,8 @@ def _eq20() -> Claim:
         p26 = prove_equal(p20.subs(sub), row26)
     else:  # the network's naming changed: say so rather than guess
         p26 = prove_zero(sp.Symbol("unmatched_network_symbols"))
-    ok = p.proved and p26.proved
+    push_ok, push_min = _pushed_formation(eta_s)
+    ok = p.proved and p26.proved and push_ok
     return Claim(
         id="eq20",
         equation="(20)",
@@ -267,7 +268,33 @@ def _eq20() -> Claim:
                      "a start with r < eta(0) and bounded coupling C.",
         evidence=f"(20) with grad U = 0 against the formation row of the printed (26) (N = 3, x coordinate): "
                  f"{p26.detail}. Along q_f' = c - grad U, U' = grad U . (c - grad U) = grad U . c - |grad U|^2: "
-                 f"{p.detail}; the barrier needs |grad U| -> oo at r+ (eq19-singular). With the default cap 100 1/m at "
+                 f"{p.detail}; the barrier needs |grad U| -> oo at r+ (eq19-singular). Simulated (RK4, h = 1 ms, 4 s, "
+                 f"generated casadi gradient) a formation pushed at a constant c = (0, -C) from (0.3, 0) toward "
+                 f"Sec. V's obstacle at (0, -8), capped gradient (100 1/m): closest distance {push_min[0]:.3f} m for "
+                 f"C = 50 m/s (< cap: it stays outside r = 2.5 and slides around), {push_min[1]:.3f} m for C = 150 m/s "
+                 f"(> cap: it crosses the avoidance radius). With the default cap 100 1/m at "
                  f"the paper's radii the saturation radius is {eta_s:.3f} m; Sec. V's gain K = 10 with errors of a "
                  "few metres gives |c| of order 10-100 m/s, so the cap is of the size of the coupling it must beat.",
     )
+
+
+def _pushed_formation(eta_s: float):
+    """Closest approach of a formation point pushed at constant speed C toward the obstacle, C = 50 and 150 m/s."""
+    import casadi as ca
+    import numpy as np
+
+    from teleop_analysis.model.potential import potential_function
+
+    x, c, h = ca.SX.sym("x", 2), ca.SX.sym("c", 2), ca.SX.sym("h")
+    grad = potential_function()(x, [0.0, -8.0], [6.5, 2.5, eta_s])[1]
+    rhs = ca.Function("pushed", [x, c], [c - grad])
+    k1 = rhs(x, c)
+    k2 = rhs(x + h / 2 * k1, c)
+    k3 = rhs(x + h / 2 * k2, c)
+    k4 = rhs(x + h * k3, c)
+    step = ca.Function("pushed_step", [x, c, h], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    closest = []
+    for speed in (50.0, 150.0):
+        traj = np.array(step.mapaccum(4000)([0.3, 0.0], [0.0, -speed], 1e-3))
+        closest.append(float(np.min(np.hypot(traj[0], traj[1] + 8.0))))
+    return closest[0] > 2.5 and closest[1] < 2.5, closest
