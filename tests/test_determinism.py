@@ -43,8 +43,12 @@ def _digest(folder: Path) -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def ledger_part(ledger):
-    return ledger.select(IDS)
+def ledger_part():
+    from derivations import kinematics
+
+    from teleop_analysis.claims import Ledger
+
+    return Ledger(kinematics.claims()).select(IDS)  # a few quick claims, not the whole (slow) ledger
 
 
 def test_ledger_and_figures_are_byte_identical_across_two_builds(tmp_path, ledger_part):
@@ -70,3 +74,20 @@ def test_index_page_is_byte_identical_across_two_builds(tmp_path, ledger_part):
         out.mkdir()
         pages.append(write_index(out, ledger_part).read_bytes())
     assert pages[0] == pages[1]
+
+
+def test_section5_run_figures_and_animation_are_byte_identical_across_two_builds(tmp_path):
+    from teleop_analysis.figures.section5 import figures, write_animation
+    from teleop_analysis.section5 import run_scenario
+
+    for run in ("a", "b"):
+        out = tmp_path / run
+        out.mkdir()
+        sim = run_scenario(None, ["simulation.horizon=3.0"])  # each build simulates afresh
+        sim.results.save(out / "run.npz")
+        specs = [s for s in figures(sim) if s.name in ("section5_fig5_trajectories", "section5_fig7_force")]
+        write_figures(out, specs)
+        write_animation(out / "figures", sim, frames=4)
+    a, b = _digest(tmp_path / "a"), _digest(tmp_path / "b")
+    assert {"run.npz", "figures/section5_animation.gif", "figures/section5_fig7_force.pdf"} <= set(a)
+    assert a == b, f"files differ between two builds: {[k for k in a if a[k] != b.get(k)]}"
