@@ -102,3 +102,9 @@ def test_verdicts(ledger, claim_id, verdict):
 def test_shape_claim_names_the_bearing_reading(ledger):
     claim = ledger["eq16-shape"]
     assert "BEARING" in claim.conditions[0] and "atan2" in claim.correct_form
+
+
+def test_shapes_compare_and_hash_by_value():
+    a, b = default_shape(SEC5_POINTS), default_shape(SEC5_POINTS)
+    assert a == b and hash(a) == hash(b) and len({a, b}) == 1
+    assert a != FormationShape([1.0, 2.0, 3.0], [0.0, 0.0, 0.0])

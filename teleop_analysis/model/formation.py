@@ -103,7 +103,7 @@ class FormationModel:
         return (("formation", (x_fd, y_fd, phi_f)), ("shape", (l_i, phi0_i)))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FormationShape:
     """A formation shape: every robot's place ``(l_i, phi0_i)`` in the formation.
 
@@ -134,6 +134,14 @@ class FormationShape:
 
     def __len__(self) -> int:
         return int(self.lengths.size)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, FormationShape):
+            return NotImplemented
+        return bool(np.array_equal(self.lengths, other.lengths) and np.array_equal(self.angles, other.angles))
+
+    def __hash__(self) -> int:
+        return hash((tuple(self.lengths.tolist()), tuple(self.angles.tolist())))
 
 
 @lru_cache(maxsize=None)
