@@ -16,8 +16,8 @@ from teleop_analysis.claims import Claim, Verdict
 from teleop_analysis.model import kinematics_model
 from teleop_analysis.model.bounded_velocity import RHO_0, bounded_velocity_model
 from teleop_analysis.model.printed import bounded_velocity as printed
-from teleop_analysis.model.symbols import (d, e_x, e_y, gamma, k, k_1, k_2, phi, r, t, u_x, u_y, x_c, x_d, x_p,
-                                           xd_dot, y_c, y_d, y_p, yd_dot)
+from teleop_analysis.model.symbols import (d, e_x, e_y, gamma, k, k_1, k_2, phi, r, t, u_x, u_y, x_c, x_d, xd_dot,
+                                           y_c, y_d, yd_dot)
 
 from ._symbolic import prove_equal, prove_zero
 
@@ -209,7 +209,6 @@ def _eq12_ges() -> Claim:
 
 def _eq12_velocity() -> Claim:
     m = bounded_velocity_model()
-    km = kinematics_model()
     n = sp.Symbol("n", nonnegative=True)
     excess = m.command_excess.subs(sp.sqrt(e_x**2 + e_y**2), n)
     margin = sp.factor(sp.simplify(k * k_1 - excess))
@@ -228,7 +227,6 @@ def _eq12_velocity() -> Claim:
     unscaled = scaled_law.simulate((0.0, 0.0, 0.0), (60.0, 80.0), prm["d"], prm["k"], t_final=5.0,
                                    n_steps=1000, scaled=False)
     ok = margin_ok and sup == k * k_1 and p_iso.proved and ex_max < bound and v_max < bound + 1e-12
-    _ = km
     return Claim(
         id="eq12-velocity-bound",
         equation="(10)-(12)",
@@ -254,7 +252,6 @@ def _eq12_velocity() -> Claim:
 
 def _eq12_limits7() -> Claim:
     m = bounded_velocity_model()
-    km = kinematics_model()
     # constant set point: polar error x_d - x_p = r C(gamma), y_d - y_p = r S(gamma)
     rhs = m.closed_loop_rhs.subs({xd_dot: 0, yd_dot: 0})
     polar = {x_d: x_c + d * sp.cos(phi) + r * sp.cos(gamma), y_d: y_c + d * sp.sin(phi) + r * sp.sin(gamma)}

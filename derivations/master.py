@@ -12,7 +12,7 @@ from teleop_analysis.claims import Claim, Verdict
 from teleop_analysis.model.master import master_model
 from teleop_analysis.model.printed import master as printed
 from teleop_analysis.model.symbols import (F_hx, F_hy, F_x, F_y, K_c, K_m, K_o, j_11, j_12, j_21, j_22, qd_1, qd_2,
-                                           qdd_1, qdd_2, x_fT, x_m, xm_dot, xmd_dot, y_fT, y_m, ym_dot, ymd_dot)
+                                           qdd_1, qdd_2, xm_dot, xmd_dot, ym_dot, ymd_dot)
 
 from ._symbolic import prove_equal, prove_zero
 
@@ -66,7 +66,6 @@ def _eq22() -> Claim:
     m = master_model()
     p_def = prove_equal(printed.EQ22.expr, m.reference_velocity)
     # quasi-static master in free motion: F + F_h = 0 with F from (24) and (22)
-    xdot = sp.Matrix([xm_dot, ym_dot])
     fh = sp.Matrix([F_hx, F_hy])
     sol = sp.solve(list(m.force + fh), [xm_dot, ym_dot], dict=True)[0]
     xdot_qs = sp.Matrix([sp.expand(sol[xm_dot]), sp.expand(sol[ym_dot])])
@@ -74,7 +73,6 @@ def _eq22() -> Claim:
     diff25 = sp.simplify(xdot_qs.subs({F_hx: 0, F_hy: 0}) - eq25)
     matched = sp.simplify(diff25.subs(K_o, K_c * K_m))
     ok = p_def.proved and matched == sp.zeros(2, 1) and diff25 != sp.zeros(2, 1)
-    _ = xdot
     return Claim(
         id="eq22",
         equation="(22)-(25)",
@@ -243,7 +241,6 @@ def _property3() -> Claim:
     extra = sp.simplify(m.rest_operator_force - K_m * K_c * err)
     p = prove_zero(extra.subs(K_o, 0))
     ok = p.proved and extra == K_o * m.position
-    _ = F_hx, F_hy
     return Claim(
         id="property3-master-force",
         equation="Sec. IV-A, property 3",

@@ -221,12 +221,10 @@ def _eq19_continuity() -> Claim:
 
 
 def _eq20() -> Claim:
-    m = potential_model()
     c = sp.Matrix(sp.symbols("c_x c_y", real=True))  # the coupling terms of (20), bounded along trajectories
     G = sp.Matrix(sp.symbols("G_x G_y", real=True))  # grad U at the formation's position
     # U' = grad U . q_f' with q_f' = c - grad U, against G . c - |G|^2 typed by hand
     p = prove_zero(sp.expand((G.T * (c - G))[0]) - (G[0] * c[0] + G[1] * c[1] - G[0] ** 2 - G[1] ** 2))
-    _ = m
     eta_s = saturation_radius(6.5, 2.5)
     # (20) without the potential is the formation row of (26) (N = 3, one coordinate)
     from teleop_analysis.model.printed import network as printed_network
