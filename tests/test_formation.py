@@ -53,17 +53,19 @@ def test_set_points_move_rigidly(rng):
     for _ in range(4):
         centre, heading = rng.uniform(-10, 10, 2), rng.uniform(-np.pi, np.pi)
         moved = formation_setpoints(centre, heading, s)
+        # float64 round-off of rotations of O(10) m points: atol 1e-12
         np.testing.assert_allclose(np.linalg.norm(moved[:, None] - moved[None], axis=-1), dist, atol=1e-12)
         # orientation preserved: the signed area of the triangle of set points does not change sign
         def area(p):
             a, b = p[1] - p[0], p[2] - p[0]
             return a[0] * b[1] - a[1] * b[0]
-        assert np.isclose(area(moved), area(base), atol=1e-10)
+        assert np.isclose(area(moved), area(base), atol=1e-10)  # products of O(10) m coordinates: atol 1e-10
 
 
 def test_heading_reading_does_not_reproduce_the_layout():
     # Sec. V headings 5pi/4, 3pi/4, 0: the literal reading places the set points at (3, 3), (3, -3), (-2, 0)
     s = heading_shape(SEC5_POINTS, [5 * np.pi / 4, 3 * np.pi / 4, 0.0])
+    # exact values up to float64 trig round-off
     np.testing.assert_allclose(formation_setpoints((0, 0), 0, s), [(3, 3), (3, -3), (-2, 0)], atol=1e-12)
 
 

@@ -64,9 +64,11 @@ def test_documented_values_at_the_centre_and_on_the_avoidance_radius():
     # at the centre U is the maximum q(eta_s^2)^2 - h(eta_s^2) eta_s^2 / 2, written out by hand
     s = eta_s**2
     q, h = (s - R**2) / (s - RA**2), 4 * (R**2 - RA**2) * (s - R**2) / (s - RA**2) ** 3
+    # a few float64 operations on O(100) values: rtol 1e-12
     np.testing.assert_allclose(obstacle_potential(OBS, OBS, R, RA), q**2 - h * s / 2, rtol=1e-12)
     on_r = obstacle_gradient((OBS[0], OBS[1] + RA), OBS, R, RA)
-    # the linear field inside eta_s: |grad| = cap * eta / eta_s
+    # the linear field inside eta_s: |grad| = cap * eta / eta_s; rtol 1e-9 is brentq's tolerance on eta_s (1e-14)
+    # amplified by the steep |grad U|(eta) near r
     np.testing.assert_allclose(np.linalg.norm(on_r), DEFAULT_GRADIENT_CAP * RA / eta_s, rtol=1e-9)
 
 
@@ -77,6 +79,7 @@ def test_safe_gradient_is_the_gradient_of_the_safe_potential(rng):
         rho, ang = rng.uniform(0.2, 7.0), rng.uniform(-3, 3)
         vals |= {x_f: 0.3 + rho * np.cos(ang), y_f: -0.7 + rho * np.sin(ang)}
         numeric = [float(sp.diff(m.safe_potential, v).subs(vals)) for v in (x_f, y_f)]
+        # both sides are sympy evaluations of rational functions at 15-digit floats: rtol 1e-12
         np.testing.assert_allclose(numeric, np.array(m.safe_gradient.subs(vals), dtype=float).ravel(), rtol=1e-12)
 
 
@@ -90,6 +93,7 @@ def test_generated_casadi_agrees_with_sympy(rng):
         radii = [6.5, 2.5, 3.1]
         vals = dict(zip((x_f, y_f, x_obs, y_obs, R_det, r_av, eta_sat), [*p, *obs, *radii]))
         U, g = f(p, obs, radii)
+        # casadi and sympy evaluate the same rational expression in float64: rtol 1e-12 (denominators ~ 1)
         np.testing.assert_allclose(float(U), float(m.safe_potential.subs(vals)), rtol=1e-12, err_msg="U")
         np.testing.assert_allclose(np.array(g).ravel(), np.array(m.safe_gradient.subs(vals), dtype=float).ravel(),
                                    rtol=1e-12, atol=1e-15, err_msg="grad U")
@@ -107,6 +111,7 @@ def test_saturation_radius_inverts_the_cap():
     for cap in (5.0, 100.0, 1e4):
         eta_s = saturation_radius(R, RA, cap)
         assert RA < eta_s < R
+        # brentq's xtol = rtol = 1e-14 on eta_s, times d log g/d log eta <= ~1e4 near r: rtol 1e-9
         np.testing.assert_allclose(gradient_cap(R, RA, eta_s), cap, rtol=1e-9)
 
 
@@ -167,3 +172,11 @@ def test_report_figures_draw_with_labelled_axes(name):
     ax = fig.axes[0]
     assert "(m)" in ax.get_xlabel() and ax.get_ylabel() and ax.get_legend() is not None
     plt.close(fig)
+
+
+def test_far_points_and_points_on_the_radii_are_finite():
+    pts = np.array([[1e6, -1e6], [OBS[0] + R, OBS[1]], [OBS[0] + RA, OBS[1]], [OBS[0], OBS[1] - 1e-300]])
+    g = obstacle_gradient(pts, OBS, R, RA)
+    u = obstacle_potential(pts, OBS, R, RA)
+    assert np.all(np.isfinite(g)) and np.all(np.isfinite(u))
+    assert g[0].tolist() == [0.0, 0.0] and g[1].tolist() == [0.0, 0.0]  # at and beyond R: exactly zero
