@@ -449,7 +449,13 @@ def rightmost_roots(system: DelaySystem | Graph, n_roots: int = 6, order: int | 
                           SpectrumResolutionWarning, stacklevel=2)
         raw = raw[window]
     raw = raw[np.argsort(-raw.real, kind="stable")]
-    cand = list(raw[: min(len(raw), n_roots + 1)])
+    # real matrices: roots come in conjugate pairs, so refine the upper half plane and mirror it
+    cand, count = [], 0
+    for lam0 in raw[raw.imag >= 0]:
+        if count >= n_roots + 1:
+            break
+        cand.append(lam0)
+        count += 1 if abs(lam0.imag) <= 1e-10 * (1 + abs(lam0)) else 2
     roots, resid, disc = [], [], []
     for lam0 in cand:
         if refine and system.max_delay > 0:
@@ -463,6 +469,12 @@ def rightmost_roots(system: DelaySystem | Graph, n_roots: int = 6, order: int | 
         roots.append(lam)
         resid.append(res)
         disc.append(lam0)
+        if abs(lam.imag) > 1e-10 * (1 + abs(lam)):
+            roots.append(lam.conjugate())
+            resid.append(res)
+            disc.append(np.conj(lam0))
+        elif lam.imag != 0:
+            roots[-1] = complex(lam.real, 0.0)  # a real root reached from a complex start: drop round-off
     for r in system.exact_roots:
         roots.append(r)
         resid.append(0.0)  # exact: a root of the split-off difference modes, not of the reduced system
@@ -496,7 +508,7 @@ def spectral_abscissa(system: DelaySystem | Graph, order: int | None = None) -> 
     return rightmost_roots(system, n_roots=1, order=order).abscissa
 
 
-def stability_chart(gains, delays, n_robots: int = 3, order: int = 12) -> np.ndarray:
+def stability_chart(gains, delays, n_robots: int = 3, order: int = 12, time_scaling: bool = True) -> np.ndarray:
     """Spectral abscissa of the paper's network (Fig. 4) over a grid of the gain K and the delay T.
 
     Parameters
@@ -510,6 +522,10 @@ def stability_chart(gains, delays, n_robots: int = 3, order: int = 12) -> np.nda
     order : int
         Chebyshev order M (default 12: with the window filter and Newton it matches order 40 to 1e-14 over
         K in [0.1, 100] 1/s, T in [0.01, 10] s; `benchmarks/bench_spectrum.py` checks every point).
+    time_scaling : bool
+        Use ``alpha(K, T) = K alpha(1, K T)`` (exact: with one gain on every link and the anchor, ``s = K t``
+        turns the network with (K, T) into the one with (1, K T)) and evaluate once per distinct product K T;
+        on log-spaced grids with equal ratios a 100 x 100 chart needs 199 evaluations.
 
     Returns
     -------
@@ -522,21 +538,40 @@ def stability_chart(gains, delays, n_robots: int = 3, order: int = 12) -> np.nda
     """
     from .graph import paper_graph
 
-    gains = np.asarray(gains, dtype=float)
-    delays = np.asarray(delays, dtype=float)
-    out = np.empty((gains.size, delays.size))
-    template = reduce_identical_leaves(paper_graph(n_robots, 1.0, 1.0)) if n_robots > 1 else \
-        system_from_graph(paper_graph(1, 1.0, 1.0))
-    for i, gain in enumerate(gains):
+    gains = np.asarray(gains, dtype=float).reshape(-1)
+    delays = np.asarray(delays, dtype=float).reshape(-1)
+    for gain in gains:
         if not (math.isfinite(gain) and gain > 0):
             raise ValueError(f"gains must be finite and > 0, got {gain!r}")
-        for j, tau in enumerate(delays):
-            if not (math.isfinite(tau) and tau >= 0):
-                raise ValueError(f"delays must be finite and >= 0 s, got {tau!r}")
-            sys_ij = DelaySystem(gain * template.a0, tuple((tau, gain * m) for _, m in template.delayed),
-                                 template.names, tuple(gain * r for r in template.exact_roots))
-            out[i, j] = rightmost_roots(sys_ij, n_roots=1, order=order).abscissa
-    return out
+    for tau in delays:
+        if not (math.isfinite(tau) and tau >= 0):
+            raise ValueError(f"delays must be finite and >= 0 s, got {tau!r}")
+    template = reduce_identical_leaves(paper_graph(n_robots, 1.0, 1.0)) if n_robots > 1 else \
+        system_from_graph(paper_graph(1, 1.0, 1.0))
+    out = np.empty((gains.size, delays.size))
+    if not time_scaling:
+        for i, gain in enumerate(gains):
+            for j, tau in enumerate(delays):
+                out[i, j] = _scaled_abscissa(template, gain, tau, order)
+        return out
+    # alpha(K, T) = K alpha(1, K T): evaluate once per distinct product K T
+    products = np.outer(gains, delays)
+    keys = np.round(products, 12 - int(np.floor(np.log10(max(products.max(), 1e-300)))))
+    unique, inverse = np.unique(keys, return_inverse=True)
+    firsts = {}
+    for flat, key_index in enumerate(inverse.reshape(-1)):
+        firsts.setdefault(key_index, flat)
+    values = np.empty(unique.size)
+    for key_index, flat in firsts.items():
+        values[key_index] = _scaled_abscissa(template, 1.0, float(products.reshape(-1)[flat]), order)
+    return gains[:, None] * values[inverse.reshape(products.shape)]
+
+
+def _scaled_abscissa(template: DelaySystem, gain: float, tau: float, order: int) -> float:
+    """The abscissa of the one-gain template scaled to gain K and delay T."""
+    sys_kt = DelaySystem(gain * template.a0, tuple((tau, gain * m) for _, m in template.delayed), template.names,
+                         tuple(gain * r for r in template.exact_roots))
+    return rightmost_roots(sys_kt, n_roots=1, order=order).abscissa
 
 
 def pade_closed_loop(system: DelaySystem, pade_order: int):
