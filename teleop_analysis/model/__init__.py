@@ -10,3 +10,6 @@ from .potential import PotentialModel, potential_model
 __all__ = ["KinematicsModel", "kinematics_model", "HeadingSolution", "heading_solution", "SYMBOL_INFO", "SymbolInfo"]
 __all__ += ["BoundedVelocityModel", "bounded_velocity_model", "FormationModel", "FormationShape", "formation_model",
             "MasterModel", "master_model", "PotentialModel", "potential_model"]
+from .lyapunov import LyapunovKrasovskii, lyapunov_krasovskii
+
+__all__ += ["LyapunovKrasovskii", "lyapunov_krasovskii"]
