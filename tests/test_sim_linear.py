@@ -194,3 +194,32 @@ def test_sensitivity_matches_finite_differences(method):
         dx[i] = 1e-5
         fd = (value(p0, x0 + dx) - value(p0, x0 - dx)) / 2e-5
         assert fd == pytest.approx(sens.d_initial_state[i], rel=1e-6, abs=1e-8), f"d/d{sens.labels[i]}"
+
+
+def test_exponential_method_is_order_four_and_unconditionally_stable():
+    net = _net(2)
+    times, qx, qy = _exact(net, 2.0, 10)
+    errors = []
+    for h in (0.025, 0.0125, 0.00625, 0.003125):
+        res = simulate(net, Settings(horizon=2.0, step=h, method="expo"))
+        got = np.stack([res.outputs[k][::int(round(0.05 / h))] for k in res.nodes], axis=1)
+        errors.append(max(np.abs(got[..., 0] - qx).max(), np.abs(got[..., 1] - qy).max()))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    # Exact on the diagonal undelayed part; the cubic Hermite delayed term limits it to order 4.
+    assert np.all((orders > 3.7) & (orders < 4.5)), f"expo: errors {errors}, orders {orders}"
+    # Stiff N = 30 at h * (N + 1) K = 15.5: explicit, yet bounded and accurate (no stability limit).
+    g = paper_graph(30)
+    rng = np.random.default_rng(7)
+    stiff = Network.from_graph(g, {f"r{i + 1}": tuple(rng.uniform(-5, 5, 2)) for i in range(30)})
+    res = simulate(stiff, Settings(horizon=2.0, step=0.05, method="expo"))
+    _, qx = linear_exact(g, stiff.initial_outputs()[:, 0], 2.0, 1)
+    err = np.abs(np.stack([res.outputs[k][::10, 0] for k in res.nodes], axis=1) - qx).max()
+    assert err < 2e-2, f"stiff expo error {err}"  # same order as Gauss-2's 1.8e-3 at this step
+
+
+def test_exponential_method_refuses_what_it_cannot_do():
+    net = _net(1)
+    with pytest.raises(ValueError, match="method 'expo' fixes the gains"):
+        simulate(net, Settings(horizon=1.0, step=0.05, method="expo"), parameters=[1.0] * 5)
+    with pytest.raises(ValueError, match="needs a network whose rhs is affine with a diagonal undelayed part"):
+        simulate(_net(1, delay=0.0), Settings(horizon=1.0, step=0.05, method="expo"))

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..model.nonlinear_network import network_model
 from ..network import Network
-from .core import Plan, _cols, build_plan
+from .core import Plan, _cols, _exogenous_derivatives, build_plan
 from .settings import Settings
 
 __all__ = ["horizon_function", "sweep", "SweepResults", "sensitivity", "Sensitivity", "sync_error"]
@@ -53,10 +53,10 @@ def horizon_function(plan: Plan, stride: int = 1) -> ca.Function:
     n_int = -(-n_steps // L)
     x0 = ca.MX.sym("x0", n_x)
     p = ca.MX.sym("p", len(model.parameters))
-    w0 = model.exogenous_values(np.array([0.0]))[:, 0]
-    f0 = plan.f(x0, *[x0[idx.tolist()] for _, idx in plan.groups], w0, p)
+    w0, dw0, _ = (v[:, 0] for v in _exogenous_derivatives(model, np.array([0.0])))
+    f0 = plan.initial_d(x0, w0, dw0, p)
     xcols = [ca.repmat(x0, 1, H + 1)]  # blocks of stored columns; column H is t = 0
-    fcols = [ca.horzcat(ca.MX.zeros(n_x, H), f0)]
+    fcols = [ca.horzcat(ca.MX.zeros(plan.levels * n_x, H), f0)]
     starts = [0]  # first global column of each block
     for i in range(n_int):
         n0 = i * L
@@ -67,9 +67,9 @@ def horizon_function(plan: Plan, stride: int = 1) -> ca.Function:
             xb, fb = _cols(xcols, starts, a + 1, L), _cols(fcols, starts, a + 1, L)
             k0 = m - 1 - n0
             if 0 <= k0 < L:  # t = 0 seen from the history side: the history's derivative, zero
-                fb = ca.horzcat(fb[:, :k0], ca.MX.zeros(n_x, 1), fb[:, k0 + 1:])
-            sel = idx.tolist()
-            rows.extend((xa[sel, :], fa[sel, :], xb[sel, :], fb[sel, :]))
+                fb = ca.horzcat(fb[:, :k0], ca.MX.zeros(fb.shape[0], 1), fb[:, k0 + 1:])
+            sel, dsel = idx.tolist(), plan.d_rows(idx)
+            rows.extend((xa[sel, :], fa[dsel, :], xb[sel, :], fb[dsel, :]))
         hist = ca.vertcat(*rows) if rows else ca.DM.zeros(0, L)
         xs, fs = plan.interval(xcols[-1][:, -1], fcols[-1][:, -1], hist, plan.stage_times(n0, L), p)
         starts.append(starts[-1] + xcols[-1].shape[1])

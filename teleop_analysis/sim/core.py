@@ -106,7 +106,7 @@ class Plan:
     h : float
         The step (s).
     method : str
-        ``"rk4"`` or ``"gauss2"``, as chosen.
+        ``"rk4"``, ``"gauss2"`` or ``"expo"``, as chosen.
     groups : list of (int, ndarray)
         Per distinct positive delay ``m h``: ``m`` and the state indices delayed by it.
     L : int
@@ -114,11 +114,15 @@ class Plan:
     f : casadi.Function
         ``rhs(x, z_m..., w, p) -> xdot``.
     step : casadi.Function
-        ``step(x, xdot, hist, w, p) -> (x_next, xdot_next)``.
+        ``step(x, d, hist, w, p) -> (x_next, d_next)``, ``d`` the stored derivatives (``xdot``, and ``xddot``
+        for expo: `levels` blocks of n_x rows).
     interval : casadi.Function
         `step` lifted by ``mapaccum`` over `L` steps.
     post : casadi.Function
         ``post(x, z_m..., w, p) -> (outputs, coupling)`` at one grid point.
+    post_numpy : callable
+        The same, generated as a vectorised numpy function (``sympy.lambdify``) of
+        ``(*x_rows, *z_rows, *w_rows, *p)``: what `simulate` uses on the whole grid at once.
     info : dict
         What was chosen and why, and the build time.
     """
@@ -134,7 +138,26 @@ class Plan:
     interval: ca.Function
     post: ca.Function
     info: dict
+    post_numpy: object = None
+    levels: int = 1
+    dfun: ca.Function | None = None
     _segments: dict = field(default_factory=dict, repr=False)
+
+    def d_rows(self, idx) -> list:
+        """Rows of the stored derivatives ``D`` holding state components `idx` (every level)."""
+        return [int(i) + lev * self.n_x for lev in range(self.levels) for i in idx]
+
+    def initial_d(self, x0, w0, dw0, p):
+        """The stored derivatives at ``t = 0`` from the solution's side (the history's are zero).
+
+        Works on numbers and on casadi MX. ``w0``, ``dw0``: exogenous inputs and their derivative at 0.
+        """
+        z0 = [x0[idx.tolist()] for _, idx in self.groups]
+        f0 = self.f(x0, *z0, w0, p)
+        if self.levels == 1:
+            return f0
+        zero = [0 * z for z in z0]
+        return ca.vertcat(f0, self.dfun(x0, f0, *z0, *zero, w0, dw0, p))
 
     def segment(self, K: int) -> ca.Function:
         """``K`` intervals chained as nested casadi calls: ``seg(Xw, Fwa, Fwb, W, p) -> (X, F)`` (cached).
@@ -148,7 +171,8 @@ class Plan:
         if K in self._segments:
             return self._segments[K]
         n_x, L, H = self.n_x, self.L, self.history_columns
-        Xw, Fwa, Fwb = (ca.MX.sym(n, n_x, H + 1) for n in ("Xw", "Fwa", "Fwb"))
+        Xw = ca.MX.sym("Xw", n_x, H + 1)
+        Fwa, Fwb = (ca.MX.sym(n, self.levels * n_x, H + 1) for n in ("Fwa", "Fwb"))
         W = ca.MX.sym("W", self.interval.size1_in(3), K * L)
         p = ca.MX.sym("p", self.interval.size1_in(4))
         xs, fas, fbs, starts = [Xw], [Fwa], [Fwb], [0]
@@ -156,10 +180,10 @@ class Plan:
             n0 = H + i * L  # local column of the interval's first point
             rows = []
             for m, idx in self.groups:
-                sel = idx.tolist()
+                sel, dsel = idx.tolist(), self.d_rows(idx)
                 xa, fa = _cols(xs, starts, n0 - m, L), _cols(fas, starts, n0 - m, L)
                 xb, fb = _cols(xs, starts, n0 - m + 1, L), _cols(fbs, starts, n0 - m + 1, L)
-                rows.extend((xa[sel, :], fa[sel, :], xb[sel, :], fb[sel, :]))
+                rows.extend((xa[sel, :], fa[dsel, :], xb[sel, :], fb[dsel, :]))
             hist = ca.vertcat(*rows) if rows else ca.MX.zeros(0, L)
             xn, fn = self.interval(xs[-1][:, -1], fas[-1][:, -1], hist, W[:, i * L:(i + 1) * L], p)
             starts.append(starts[-1] + xs[-1].shape[1])
@@ -186,9 +210,14 @@ class Plan:
         return max((m for m, _ in self.groups), default=0)
 
     def stage_times(self, n0: int, count: int) -> np.ndarray:
-        """The exogenous inputs at the stage times of steps ``n0 .. n0 + count - 1``: shape (3 n_w, count)."""
-        c = (0.5, 0.5) if self.method == "rk4" else _GAUSS_C
+        """The exogenous inputs at the stage times of steps ``n0 .. n0 + count - 1``: shape (3 n_w, count).
+
+        For expo: the inputs and their first derivative at both ends of each step (4 n_w rows).
+        """
         t0 = (n0 + np.arange(count)) * self.h
+        if self.method == "expo":
+            return np.vstack([v for tt in (t0, t0 + self.h) for v in _exogenous_derivatives(self.model, tt)[:2]])
+        c = (0.5, 0.5) if self.method == "rk4" else _GAUSS_C
         w = [self.model.exogenous_values(t0 + ci * self.h) for ci in (c[0], c[1], 1.0)]
         return np.vstack(w)
 
@@ -202,8 +231,9 @@ class Plan:
         rows = []
         for m, idx in self.groups:
             a = H + n0 - m
-            xa, fa = X[idx, a:a + count], F[idx, a:a + count]
-            xb, fb = X[idx, a + 1:a + 1 + count], F[idx, a + 1:a + 1 + count]
+            didx = self.d_rows(idx)
+            xa, fa = X[idx, a:a + count], F[didx, a:a + count]
+            xb, fb = X[idx, a + 1:a + 1 + count], F[didx, a + 1:a + 1 + count]
             k0 = m - 1 - n0  # the column of fb that is t = 0, seen from the history side
             if 0 <= k0 < count:
                 fb[:, k0] = 0.0  # fancy indexing above made a copy: F itself is untouched
@@ -292,12 +322,34 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
     outputs = sp.Matrix([e for k in model.network.graph.names for e in model.outputs[k]])
     post = casadi_function("post", inputs, [("outputs", outputs), ("coupling", model.coupling.xreplace(sub))])
     L = min((m for m, _ in groups), default=max(1, min(200, math.ceil(settings.horizon / h))))
-    step = _rk4_step(f, groups, len(state), len(model.exogenous), h) if method == "rk4" else \
-        _gauss_step(f, groups, len(state), len(model.exogenous), h, settings)
+    levels, dfun = 1, None
+    if method == "rk4":
+        step = _rk4_step(f, groups, len(state), len(model.exogenous), h)
+    elif method == "gauss2":
+        step = _gauss_step(f, groups, len(state), len(model.exogenous), h, settings)
+    else:
+        step = _expo_step(f, groups, len(state), len(model.exogenous), h, np.array(model.parameter_values))
     interval = step.mapaccum("interval", L, 2)
     info.update(method=method, step=h, steps_per_interval=L, fastest_rate=rate,
                 build_seconds=time.perf_counter() - t_start)
-    return Plan(model, settings, h, method, groups, L, f, step, interval, post, info)
+    flat = [s for _, syms in inputs for s in syms]
+    post_numpy = _rows_function(flat, [*outputs, *model.coupling.xreplace(sub)])
+    return Plan(model, settings, h, method, groups, L, f, step, interval, post, info, post_numpy=post_numpy,
+                levels=levels, dfun=dfun)
+
+
+def _rows_function(args, exprs):
+    """Vectorised numpy function of a list of expressions (generated by ``sympy.lambdify``, never retyped).
+
+    Returns ``f(*rows) -> ndarray (len(exprs), 1, n)``, constants broadcast to the rows' length.
+    """
+    fn = sp.lambdify(list(args), list(exprs), modules="numpy", cse=True)
+
+    def rows_function(*rows):
+        n = len(rows[0]) if rows else 1
+        return np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in fn(*rows)])[:, None, :]
+
+    return rows_function
 
 
 def _cols(blocks, starts, a, count):
@@ -324,12 +376,17 @@ def _hermite(xa, fa, xb, fb, theta, h):
             + (t3 - t2) * h * fb)
 
 
-def _split_hist(hist, groups):
+def _split_hist(hist, groups, levels=1):
+    """Per group: ``(xa, da, xb, db)`` with ``da``, ``db`` holding `levels` derivative blocks."""
     out, k = [], 0
     for _, idx in groups:
         n = len(idx)
-        out.append(tuple(hist[k + j * n:k + (j + 1) * n] for j in range(4)))
-        k += 4 * n
+        sizes = (n, levels * n, n, levels * n)
+        parts = []
+        for size in sizes:
+            parts.append(hist[k:k + size])
+            k += size
+        out.append(tuple(parts))
     return out
 
 
@@ -401,6 +458,68 @@ def _gauss_step(f, groups, n_x, n_w, h, settings):
     f1 = f(x1, *zend, w[2 * n_w:], p)
     return ca.Function("gauss2_step", [x, fx, hist, w, p], [x1, f1], ["x", "xdot", "hist", "w", "p"],
                        ["x_next", "xdot_next"])
+
+
+def _expo_step(f, groups, n_x, n_w, h, p_values):
+    """Exponential step, exact for the diagonal undelayed part, cubic Hermite delayed and exogenous terms.
+
+    For ``x' = -a x + g(t)`` (``a`` per component, ``g`` the delayed and exogenous terms, affine), the step is
+    ``x1 = e^{-a h} x0 + int_0^h e^{-a (h - s)} g(s) ds`` with ``g`` replaced by its cubic Hermite interpolant
+    from ``g, g'`` at both ends (O(h^4)), integrated exactly through phi-functions (``expm``). Explicit, exact
+    on the stiff part (no stability limit on h), order 4. The gains are baked into the weights (`p_values`).
+    """
+    X = ca.SX.sym("x", n_x)
+    Z = [ca.SX.sym(f"z{m}", len(i)) for m, i in groups]
+    Wsym, P = ca.SX.sym("w", n_w), ca.SX.sym("p", len(p_values))
+    rhs = f(X, *Z, Wsym, P)
+    jac = ca.jacobian(rhs, X)
+    lin_vars = ca.vertcat(X, *Z, Wsym)
+    if (ca.depends_on(jac, lin_vars) or not (jac.sparsity().is_diag() or jac.nnz() == 0)
+            or ca.depends_on(ca.jacobian(rhs, lin_vars), lin_vars) or not groups):
+        raise ValueError("settings.method = 'expo' needs a network whose rhs is affine with a diagonal undelayed "
+                         "part (every coupling delayed, the linear level): use rk4 or gauss2")
+    a = -np.asarray(ca.evalf(ca.substitute(ca.diag(jac), P, ca.DM(p_values)))).ravel()
+    C = np.linalg.inv(np.array([[1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 1, 1], [0, 1, 2, 3]], dtype=float))
+    # weights[k, i] = int_0^1 e^{z_k (1 - th)} c_i(th) dth, c_i the cubic Hermite basis, z_k = -a_k h.
+    fact = np.array([math.factorial(j) for j in range(4)], dtype=float)
+    weights = np.array([C.T @ (fact * _phis(-ak * h)[:4]) for ak in a])
+    E = np.exp(-a * h)
+    g = ca.Function("g", [*Z, Wsym, P], [f(ca.DM.zeros(n_x), *Z, Wsym, P)])
+    x, d = ca.SX.sym("x", n_x), ca.SX.sym("xdot", n_x)
+    hist = ca.SX.sym("hist", sum(4 * len(i) for _, i in groups))
+    w = ca.SX.sym("w", 4 * n_w)
+    p = ca.SX.sym("p", len(p_values))
+    parts = _split_hist(hist, groups)
+    g00 = g(*[ca.DM.zeros(len(i)) for _, i in groups], ca.DM.zeros(n_w), p)
+    data = []
+    for end, (xoff, doff) in enumerate(((0, 1), (2, 3))):
+        w0, w1 = (w[(2 * end + k) * n_w:(2 * end + k + 1) * n_w] for k in range(2))
+        data.extend([g(*[pt[xoff] for pt in parts], w0, p), h * (g(*[pt[doff] for pt in parts], w1, p) - g00)])
+    x1 = E * x
+    for i in range(4):
+        x1 = x1 + h * weights[:, i] * data[i]
+    f1 = -a * x1 + data[2]
+    return ca.Function("expo_step", [x, d, hist, w, p], [x1, f1], ["x", "xdot", "hist", "w", "p"],
+                       ["x_next", "xdot_next"])
+
+
+def _phis(z: float) -> np.ndarray:
+    """``phi_1 .. phi_6`` at `z`: ``phi_k(z) = int_0^1 e^{(1 - th) z} th^(k-1) / (k-1)! dth``, via one ``expm``."""
+    from scipy.linalg import expm
+
+    M = np.zeros((7, 7))
+    M[0, 0] = z
+    M[0, 1] = 1.0
+    for k in range(1, 6):
+        M[k, k + 1] = 1.0
+    return expm(M)[0, 1:]
+
+
+def _exogenous_derivatives(model, t):
+    """Exogenous inputs and their first two time derivatives at `t` (central differences, step 1e-4 s)."""
+    d = 1e-4
+    wm, w0, wp = (model.exogenous_values(t + s) for s in (-d, 0.0, d))
+    return w0, (wp - wm) / (2 * d), (wp - 2 * w0 + wm) / (d * d)
 
 
 def _divides(h: float, T: float) -> bool:

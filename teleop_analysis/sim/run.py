@@ -10,7 +10,7 @@ import numpy as np
 
 from ..model.nonlinear_network import network_model
 from ..network import Network
-from .core import SimulationDivergedError, build_plan
+from .core import SimulationDivergedError, _exogenous_derivatives, build_plan
 from .results import Results
 from .settings import Settings
 
@@ -69,6 +69,8 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     if p.shape != (len(model.parameters),):
         raise ValueError(f"parameters must have {len(model.parameters)} entries "
                          f"({', '.join(map(str, model.parameters))}), got shape {p.shape}")
+    if plan.method == "expo" and not np.array_equal(p, np.array(model.parameter_values, dtype=float)):
+        raise ValueError("parameters: method 'expo' fixes the gains at build time; use rk4 or gauss2 to vary them")
     x0 = model.initial_state() if initial_state is None else np.asarray(initial_state, dtype=float)
     if x0.shape != (plan.n_x,) or not np.all(np.isfinite(x0)):
         raise ValueError(f"initial_state must be {plan.n_x} finite numbers ({', '.join(model.state_labels)})")
@@ -77,11 +79,10 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     n_steps = int(np.ceil(settings.horizon / h - 1e-9))
     n_int = -(-n_steps // L)
     X = np.empty((plan.n_x, H + n_int * L + 1))
-    F = np.zeros_like(X)
+    F = np.zeros((plan.levels * plan.n_x, X.shape[1]))
     X[:, :H + 1] = x0[:, None]
-    z0 = [x0[idx] for _, idx in plan.groups]
-    w0 = model.exogenous_values(np.array([0.0]))[:, 0]
-    F[:, H] = np.asarray(plan.f(x0, *z0, w0, p)).ravel()
+    w0, dw0, _ = (v[:, 0] for v in _exogenous_derivatives(model, np.array([0.0])))
+    F[:, H] = np.asarray(plan.initial_d(x0, w0, dw0, p)).ravel()
     _check(X[:, H:H + 1], 0, plan, settings)
     K = max(1, min(n_int, settings.segment_steps // L))
     bounds = list(range(0, n_int, K))
@@ -112,10 +113,10 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     cols = slice(H, H + n_steps + 1)
     zgrid = [X[idx, H - m:H - m + n_steps + 1] for m, idx in plan.groups]
     wgrid = model.exogenous_values(times)
-    post = plan.post.map(n_steps + 1)
-    outs, coupling = post(X[:, cols], *zgrid, wgrid, p)
-    outs, coupling = np.asarray(outs), np.asarray(coupling)
     names = network.graph.names
+    rows = [*X[:, cols], *(r for z in zgrid for r in z), *wgrid, *(np.full(n_steps + 1, v) for v in p)]
+    both = plan.post_numpy(*rows)[:, 0, :]
+    outs, coupling = both[:2 * len(names)], both[2 * len(names):]
     outputs = {k: outs[2 * i:2 * i + 2, :].T.copy() for i, k in enumerate(names)}
     info = dict(plan.info, run_seconds=run_seconds, steps=n_steps)
     return Results(times=times, state=X[:, cols].T.copy(), labels=model.state_labels, nodes=tuple(names),

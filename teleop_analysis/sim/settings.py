@@ -9,7 +9,7 @@ from typing import Any, Mapping
 
 __all__ = ["Settings", "METHODS", "RK4_STABILITY_LIMIT"]
 
-METHODS = ("auto", "rk4", "gauss2")
+METHODS = ("auto", "rk4", "gauss2", "expo")
 # RK4's stability interval on the negative real axis is [-2.7853, 0]; h * rate must stay inside it.
 RK4_STABILITY_LIMIT = 2.785
 
@@ -25,10 +25,13 @@ class Settings:
     step : float or None
         The step ``h`` in s; it must divide every delay (checked to 1e-9 relative) and be at most the
         smallest positive delay. None: the largest step <= 0.01 s that divides every delay.
-    method : {"auto", "rk4", "gauss2"}
+    method : {"auto", "rk4", "gauss2", "expo"}
         ``"rk4"``: classical Runge-Kutta, explicit, order 4; ``"gauss2"``: 2-stage Gauss-Legendre collocation,
-        implicit, A-stable, order 4 (Newton on its stage equations). ``"auto"``: rk4 unless the stiffest
-        node's rate times ``h`` exceeds `stiffness_switch`, then gauss2.
+        implicit, A-stable, order 4 (closed-form stage solve for the linear network, Newton otherwise).
+        ``"expo"`` (linear level, every coupling delayed): exponential integrator, exact on the stiff
+        undelayed part, cubic Hermite delayed values, explicit, order 4 with no stability limit on the step;
+        its gains are fixed when it is built.
+        ``"auto"``: rk4 unless the stiffest node's rate times ``h`` exceeds `stiffness_switch`, then gauss2.
     level : {"linear", "nonlinear"}
         The linear output network (25)-(27), or the full unicycle network.
     choose_step : bool

@@ -1,0 +1,226 @@
+"""Benchmarks of the delayed-network simulator against its peers, measured side by side in one run.
+
+Usage (from the repository root, with the ``bench`` extra installed: ``pip install -e .[bench]``)::
+
+    .venv/bin/python benchmarks/run.py                      # everything (a few minutes on 2 cores)
+    .venv/bin/python benchmarks/run.py --only linear --sizes 3 30
+    .venv/bin/python benchmarks/run.py --only sweep
+    .venv/bin/python benchmarks/run.py --only nonlinear
+
+Linear network (25)-(27) with the paper's values (K = 10, T = 0.5 s) on t in [0, 100] s, robots' initial points
+drawn uniformly in [-3, 7] x [-6, 4] (seed 1, not centred on the origin). Accuracy is the max error over
+[0, 10] s, both coordinates, every 0.05 s, against the exact solution by matrix exponentials
+(`teleop_analysis.sim.exact.linear_exact`; for N = 300 through the exact reduction to the robots' mean, since
+every robot's deviation from it decays as exp(-K t)). Setup (model generation, casadi build, any C compile)
+and run are timed separately. Runs marked "x10" were timed on [0, 10] s and multiplied by 10 to stay short.
+Prints a Markdown table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from peers import ddeint_run, jitcdde_run, jitcdde_setup, numpy_rk4  # noqa: E402
+
+from teleop_analysis.graph import Edge, Graph, Node, paper_graph  # noqa: E402
+from teleop_analysis.model.nonlinear_network import network_model  # noqa: E402
+from teleop_analysis.network import Network, load_network  # noqa: E402
+from teleop_analysis.sim import Settings, build_plan, simulate, stiffness_rate, sweep  # noqa: E402
+from teleop_analysis.sim.exact import linear_exact  # noqa: E402
+
+K, T, T_END, T_ACC = 10.0, 0.5, 100.0, 10.0
+ROWS: list[str] = []
+
+
+def _row(*cells):
+    line = "| " + " | ".join(str(c) for c in cells) + " |"
+    ROWS.append(line)
+    print(line, flush=True)
+
+
+def _start(n_robots):
+    rng = np.random.default_rng(1)
+    q0 = np.zeros((n_robots + 2, 2))
+    q0[0] = (0.3, 0.1)
+    q0[2:] = rng.uniform(-5, 5, (n_robots, 2)) + (2.0, -1.0)
+    return q0
+
+
+def _exact(n_robots, q0):
+    """Exact outputs on [0, T_ACC] every 0.05 s, shape (n_t, n, 2)."""
+    if n_robots <= 30:
+        g = paper_graph(n_robots, K, T)
+        cols = [linear_exact(g, q0[:, c], T_ACC, 10)[1] for c in (0, 1)]
+        return np.stack(cols, -1)
+    # m, f and the robots' mean (the formation sees N K times the mean); deviations decay as exp(-K t).
+    g = Graph((Node("m", "master"), Node("f", "formation"), Node("rbar", "robot")),
+              (Edge("m", "f", K, T), Edge("f", "rbar", n_robots * K, T, K, T)), {"m": K})
+    mean = q0[2:].mean(axis=0)
+    red = np.vstack([q0[:2], mean])
+    times, _ = linear_exact(g, red[:, 0], T_ACC, 10)
+    cols = [linear_exact(g, red[:, c], T_ACC, 10)[1] for c in (0, 1)]
+    reduced = np.stack(cols, -1)
+    out = np.empty((len(times), n_robots + 2, 2))
+    out[:, :2] = reduced[:, :2]
+    out[:, 2:] = reduced[:, 2:3] + (q0[2:] - mean)[None] * np.exp(-K * times)[:, None, None]
+    return out
+
+
+def _ours(net, h, method="auto", compile_=False, horizon=T_END):
+    """Setup and run times of our simulator, and its outputs (n_t, n, 2)."""
+    t0 = time.perf_counter()
+    settings = Settings(horizon=horizon, step=h, method=method, compile=compile_)
+    model = network_model(net, "linear")
+    plan = build_plan(model, settings)
+    n_steps = int(round(horizon / h))
+    n_int = -(-n_steps // plan.L)
+    k = max(1, min(n_int, settings.segment_steps // plan.L))
+    plan.segment(k)
+    if n_int % k:
+        plan.segment(n_int % k)
+    setup = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    res = simulate(net, settings)
+    run = time.perf_counter() - t1
+    return setup, run, res
+
+
+def _sample(res, every):
+    return np.stack([res.outputs[k][::every] for k in res.nodes], axis=1)
+
+
+def _err(values, exact):
+    n = min(len(values), len(exact))
+    return float(np.abs(values[:n] - exact[:n]).max())
+
+
+def linear(sizes, skip_slow):
+    _row("N", "solver", "settings", "max error on [0, 10]", "setup (s)", "run on [0, 100] (s)", "run / ours")
+    _row(*["---"] * 7)
+    for n in sizes:
+        g = paper_graph(n, K, T)
+        q0 = _start(n)
+        net = Network.from_graph(g, {name: tuple(q0[i]) for i, name in enumerate(g.names)})
+        exact = _exact(n, q0)
+        rate = stiffness_rate(network_model(net, "linear"))
+        # Our step and method: the first of a short list (cheapest first) meeting 1e-9 on [0, 10].
+        chosen = None
+        for method, n_sub in (("gauss2", 100), ("gauss2", 200), ("gauss2", 400), ("rk4", 800), ("gauss2", 800)):
+            h = T / n_sub
+            if method == "rk4" and h * rate > 2.785:
+                continue
+            _, _, res = _ours(net, h, method, horizon=T_ACC)
+            err = _err(_sample(res, int(round(0.05 / h))), exact)
+            chosen = (h, err, res.method)
+            if err <= 1e-9:
+                break
+        h, err, method = chosen
+        setup, run, _ = _ours(net, h, method)
+        setup_c, run_c, _ = _ours(net, h, method, compile_=True)
+        ours = min(run, run_c)
+        _row(n, "casadi (ours)", f"{method}, h = T/{int(round(T / h))}", f"{err:.1e}", f"{setup:.2f}",
+             f"{run:.3f}", "1")
+        _row(n, "casadi (ours, JIT to C)", f"{method}, h = T/{int(round(T / h))}", f"{err:.1e}", f"{setup_c:.2f}",
+             f"{run_c:.3f}", f"{run_c / ours:.2f}")
+        # numpy RK4: the same h if RK4-stable, else the largest stable T/n_sub.
+        hn = h
+        while hn * rate > 2.785:
+            hn = T / (int(round(T / hn)) * 2)
+        t0 = time.perf_counter()
+        _, vals = numpy_rk4(g, q0, T_ACC, hn, int(round(0.05 / hn)))
+        t_acc = time.perf_counter() - t0
+        err_np = _err(vals, exact)
+        if n >= 300 or skip_slow:
+            run_np, note = 10 * t_acc, " (x10)"
+        else:
+            t0 = time.perf_counter()
+            numpy_rk4(g, q0, T_END, hn, 1000)
+            run_np, note = time.perf_counter() - t0, ""
+        _row(n, "numpy RK4 method of steps", f"h = T/{int(round(T / hn))}", f"{err_np:.1e}", "0",
+             f"{run_np:.2f}{note}", f"{run_np / ours:.0f}")
+        if n <= 30:
+            times = np.arange(len(exact)) * 0.05
+            t0 = time.perf_counter()
+            vals = ddeint_run(g, q0, times)
+            t_dd = time.perf_counter() - t0
+            _row(n, "ddeint", "default (odeint, interpolated past)", f"{_err(vals, exact):.1e}", "0",
+                 f"{10 * t_dd:.2f} (x10)", f"{10 * t_dd / ours:.0f}")
+        for label, cse, tol in (("JiTCDDE default", False, None), ("JiTCDDE rtol = atol = 1e-10, do_cse", True, 1e-10)):
+            dde, compile_s = jitcdde_setup(g, do_cse=cse)
+            times = np.arange(len(exact)) * 0.05
+            long = n >= 300 and tol is not None
+            t0 = time.perf_counter()
+            vals = jitcdde_run(dde, q0, times if long else np.concatenate([times, [T_END]]), tol, tol)
+            run_j = time.perf_counter() - t0
+            run_j, note = (10 * run_j, " (x10)") if long else (run_j, "")
+            _row(n, label, "adjust_diff past", f"{_err(vals[:len(times)], exact):.1e}", f"{compile_s:.2f}",
+                 f"{run_j:.3f}{note}", f"{run_j / ours:.2f}")
+
+
+def sweep_bench(points=1000):
+    net = Network.from_graph(paper_graph(3, K, T), {"r1": (3.0, -3.0), "r2": (-3.0, -3.0), "r3": (0.0, 2.0)})
+    settings = Settings(horizon=10.0, step=0.01)
+    model = network_model(net, "linear")
+    grid = np.outer(np.linspace(0.5, 1.5, points), model.parameter_values)
+    t0 = time.perf_counter()
+    out = sweep(net, settings, grid, stride=100, threads=2, chunk=100)
+    t_sweep = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    single = [simulate(net, settings, parameters=row).state[::100] for row in grid]
+    t_loop = time.perf_counter() - t0
+    diff = max(np.abs(out.states[i] - s).max() for i, s in enumerate(single))
+    _row("sweep", "points", "sweep (s), map thread x2", "loop of simulate (s)", "speed-up", "max |sweep - loop|")
+    _row(*["---"] * 6)
+    _row("linear N = 3, [0, 10] s, h = 0.01", points, f"{t_sweep:.2f}", f"{t_loop:.2f}", f"{t_loop / t_sweep:.1f}",
+         f"{diff:.0e}")
+
+
+def nonlinear():
+    net = load_network()
+    base = Settings.from_mapping(net.simulation)
+    _row("Sec. V nonlinear", "settings", "max state difference on [0, 10] vs h/8 Gauss-2", "setup (s)",
+         "run on [0, horizon] (s)")
+    _row(*["---"] * 5)
+    ref = simulate(net, base.replace(horizon=T_ACC, step=base.step / 8, method="gauss2"))
+    for method in ("rk4", "gauss2"):
+        t0 = time.perf_counter()
+        plan = build_plan(network_model(net, "nonlinear"), base.replace(method=method))
+        plan.segment(max(1, base.segment_steps // plan.L))
+        setup = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        res = simulate(net, base.replace(method=method))
+        run = time.perf_counter() - t0
+        n = int(round(T_ACC / base.step)) + 1
+        err = np.abs(res.state[:n] - ref.state[::8][:n]).max()
+        _row(f"N = 3, horizon {base.horizon:g} s", f"{method}, h = {base.step:g}", f"{err:.1e}", f"{setup:.2f}",
+             f"{run:.2f}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", choices=["linear", "sweep", "nonlinear"], action="append")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[3, 30, 300])
+    ap.add_argument("--skip-slow", action="store_true", help="time numpy RK4 on [0, 10] only (x10)")
+    args = ap.parse_args(argv)
+    parts = args.only or ["linear", "sweep", "nonlinear"]
+    t0 = time.perf_counter()
+    if "linear" in parts:
+        linear(args.sizes, args.skip_slow)
+        print()
+    if "sweep" in parts:
+        sweep_bench()
+        print()
+    if "nonlinear" in parts:
+        nonlinear()
+    print(f"\ntotal {time.perf_counter() - t0:.0f} s", flush=True)
+
+
+if __name__ == "__main__":
+    main()
