@@ -247,7 +247,9 @@ def _gain_remark_claim() -> Claim:
                  f"weighting node k's storage by p_k and its integrals by p_k K_kj with p_k K_kj = p_j K_jk "
                  f"(detailed balance, solvable on any tree; N = 2 weights {sp.sstr(w)}) leaves residual "
                  f"{sp.sstr(weighted)} for asymmetric gains; on the ring graph circulating gains K_r1r2 = K_r2r3 = "
-                 f"K_r3r1 = a + b, K_r2r1 = K_r3r2 = K_r1r3 = a (balanced, not symmetric) leave {sp.sstr(balanced)}.",
+                 f"K_r3r1 = a + b, K_r2r1 = K_r3r2 = K_r1r3 = a (balanced, not symmetric) leave {sp.sstr(balanced)}. "
+                 f"Stability itself survives asymmetric gains: see assumption4.2 (spectrum of random asymmetric "
+                 f"gain sets, all stable; a positive delay system).",
     )
 
 

@@ -182,7 +182,8 @@ def _prop_claim() -> Claim:
                  f"at K = 10 1/s, T in (0.01, 0.5, 5) s, worst over N = 1, 10, 30: "
                  + ", ".join(f"N = {n}: {v:.6g}" for n, v in worst.items())
                  + " 1/s. Independently of the spectrum: (25)-(27) is a positive delay system (A0 Metzler, A_T >= 0) "
-                   "with A0 + sum A_T = -(L + K_o e_m e_m^T) Hurwitz, which is stable for every delay.",
+                   "with A0 + sum A_T = -(L + K_o e_m e_m^T) Hurwitz, which is stable for every delay (Haddad & "
+                   "Chellaboina, Syst. Control Lett. 51 (2004) 355-361).",
     )
 
 
@@ -199,8 +200,8 @@ def _lasalle_claim() -> Claim:
             "V' = 0 holds on the larger set {q_m = 0 (if anchored), q_k(t) = q_j(t - T_kj) on every edge}, not only "
             "at 0, and V' <= -2 K q_m^T q_m is not negative definite in the state, so Krasovskii's theorem gives "
             "stability only;",
-            "asymptotic stability follows from the LaSalle-Krasovskii invariance principle (Hale & Verduyn Lunel "
-            "1993, Sec. 5.3) once the largest invariant subset of {V' = 0} is {0}: on it q_m = 0, so (25) gives "
+            "asymptotic stability follows from the LaSalle-Krasovskii invariance principle (Hale & Verduyn Lunel, "
+            "Introduction to Functional Differential Equations, 1993, Ch. 5) once the largest invariant subset of {V' = 0} is {0}: on it q_m = 0, so (25) gives "
             "q_f(t - T_mf) = 0, and q_k(t) = q_j(t - T_kj) carries q = 0 along every edge: this needs a connected "
             "graph and an anchor;",
             "V is bounded between |q(t)|^2 and (1 + max_k sum_j K_kj T_kj) ||q_t||^2, so trajectories are bounded and "

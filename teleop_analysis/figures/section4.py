@@ -40,7 +40,7 @@ def figures() -> list[FigureSpec]:
         FigureSpec("sec4_stability_chart",
                    "Stability chart of Fig. 4 (N = 3) over the gain K and the delay T: log10 of the decay rate "
                    "-alpha. The reader should see alpha < 0 everywhere (delay-independent stability) and level lines "
-                   "that turn vertical in K: the rate depends on T alone once K T >> 1.", draw_chart),
+                   "that turn horizontal as K grows: once K T >> 1 the rate depends on T alone.", draw_chart),
     ]
 
 
