@@ -63,7 +63,7 @@ for key, value in m.as_dict().items():
 # protected, and the robots sit about 4.2 m from it.
 
 # %%
-fig5.draw_trajectories(run)
+fig5.draw_trajectories(run);
 
 # %% [markdown]
 # ## Fig. 6: formation against the master's delayed position
@@ -71,19 +71,19 @@ fig5.draw_trajectories(run)
 # there without the potential too: a master moving at speed $v$ leaves the lag $v(1 + N(1 + 2KT))/K$.
 
 # %%
-fig5.draw_positions(run)
+fig5.draw_positions(run);
 
 # %% [markdown]
 # ## Fig. 7: force fed back to the master (grey: the same without the potential)
 
 # %%
-fig5.draw_force(run, free)
+fig5.draw_force(run, free);
 
 # %% [markdown]
 # ## Fig. 8: each robot's error from its place in the formation
 
 # %%
-fig5.draw_errors(run)
+fig5.draw_errors(run);
 
 # %% [markdown]
 # ## The run, animated (the obstacles move)
@@ -139,7 +139,8 @@ def rerun(delay=0.5, gain=10.0, start=24.0, stop=56.0, goal_x=5.0, goal_y=-16.0)
     r = metrics(new, new_free)
     print(f"peak {r.peak_time:.2f} s, window [{r.window[0]:.2f}, {r.window[1]:.2f}] s, "
           f"potential's error gone at {r.regain_time:.2f} s")
-    display(fig5.draw_positions(new), fig5.draw_force(new, new_free))
+    fig5.draw_positions(new)
+    fig5.draw_force(new, new_free)  # interactive shows (and closes) the figures a call leaves open
 
 
 controls = widgets.interactive(

@@ -169,12 +169,20 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) ->
     env_backup = os.environ.get("MPLBACKEND")
     os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"  # headless, and figures are shown
     workdir = Path(tempfile.mkdtemp(prefix=f"nb-{path.stem}-"))
+    nb.cells.insert(0, nbformat.v4.new_code_cell(_FIGURE_FORMATTER))
     try:
         NotebookClient(nb, timeout=timeout, kernel_name="python3",
                        resources={"metadata": {"path": str(workdir)}}).execute()
     except Exception as exc:  # noqa: BLE001 - a failing notebook is reported on the page, not hidden
         error = _one_line(exc)
     finally:
+        nb.cells.pop(0)
+        for cell in nb.cells:  # number the notebook's own cells from 1, as a reader's Jupyter would
+            if cell.get("execution_count"):
+                cell.execution_count -= 1
+            for output in cell.get("outputs", []):
+                if output.get("execution_count"):
+                    output["execution_count"] -= 1
         shutil.rmtree(workdir, ignore_errors=True)
         if env_backup is None:
             os.environ.pop("MPLBACKEND", None)
@@ -354,6 +362,12 @@ def check_page(page: Path | str) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------------- helpers
+
+# Run before a notebook's first cell when rendering it: a matplotlib Figure that a cell returns is shown as a PNG
+# even when the notebook switched matplotlib to Agg (teleop_analysis.figures does, on import), as Jupyter's
+# inline backend would; the cell is removed again before the page is written.
+_FIGURE_FORMATTER = ("from IPython.core.pylabtools import select_figure_formats as _sff\n"
+                     "_sff(get_ipython(), {'png'}, bbox_inches='tight')\ndel _sff")
 
 _OFFLINE_TEMPLATE = """{%- extends 'index.html.j2' -%}
 {% block html_head_js %}{% endblock html_head_js %}
