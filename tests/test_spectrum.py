@@ -227,3 +227,19 @@ def test_cli_bad_delay_is_one_line_and_status_2(capsys):
     assert main(["stability", "--delay", "-0.5"]) == 2
     err = capsys.readouterr().err
     assert "delay must be a finite number >= 0" in err and "Traceback" not in err
+
+
+def test_chart_on_any_graph_scales_its_gains_and_delays():
+    """Unequal, asymmetric gains and delays: each chart point equals the graph with gains x c and delays x d."""
+    base = Graph(PAPER.nodes, (Edge("m", "f", 2.0, 0.3, 1.0, 0.6), Edge("f", "r1", 1.5, 0.2),
+                               Edge("f", "r2", 1.5, 0.2), Edge("f", "r3", 0.7, 0.9)), {"m": 1.2})
+    factors_k, factors_t = [0.5, 8.0], [0.0, 0.7, 3.0]
+    chart = stability_chart(factors_k, factors_t, graph=base)
+
+    def scaled(c, d):
+        edges = tuple(Edge(e.a, e.b, c * e.gain, d * e.delay, c * e.gain_ba, d * e.delay_ba) for e in base.edges)
+        return Graph(base.nodes, edges, {k: c * v for k, v in base.anchors.items()})
+
+    for i, c in enumerate(factors_k):
+        for j, d in enumerate(factors_t):
+            assert chart[i, j] == pytest.approx(spectral_abscissa(scaled(c, d), order=32), abs=1e-12)

@@ -1,4 +1,4 @@
-"""Characteristic roots of the linear delayed network (25)-(27): pseudospectral discretisation, Newton, Padé.
+"""Characteristic roots of the linear delayed network (25)-(27): Chebyshev discretisation of the generator, Newton.
 
 One coordinate of (25)-(27) (x and y decouple and are identical) is the linear DDE
 
@@ -23,7 +23,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .graph import Graph, GraphAssumptionError
+from ..graph import Graph, GraphAssumptionError
 
 __all__ = [
     "DelaySystem",
@@ -36,8 +36,7 @@ __all__ = [
     "newton_refine",
     "rightmost_roots",
     "spectral_abscissa",
-    "stability_chart",
-    "pade_closed_loop",
+    "DEFAULT_ORDER",
 ]
 
 
@@ -508,120 +507,6 @@ def spectral_abscissa(system: DelaySystem | Graph, order: int | None = None) -> 
     return rightmost_roots(system, n_roots=1, order=order).abscissa
 
 
-def stability_chart(gains, delays, n_robots: int = 3, order: int = 12, time_scaling: bool = True) -> np.ndarray:
-    """Spectral abscissa of the paper's network (Fig. 4) over a grid of the gain K and the delay T.
-
-    Parameters
-    ----------
-    gains : array_like of float
-        Values of K (1/s), each > 0: every link and the master's anchor.
-    delays : array_like of float
-        Values of T (s), each >= 0: every link, both directions.
-    n_robots : int
-        N >= 1.
-    order : int
-        Chebyshev order M (default 12: with the window filter and Newton it matches order 40 to 1e-14 over
-        K in [0.1, 100] 1/s, T in [0.01, 10] s; `benchmarks/bench_spectrum.py` checks every point).
-    time_scaling : bool
-        Use ``alpha(K, T) = K alpha(1, K T)`` (exact: with one gain on every link and the anchor, ``s = K t``
-        turns the network with (K, T) into the one with (1, K T)) and evaluate once per distinct product K T;
-        on log-spaced grids with equal ratios a 100 x 100 chart needs 199 evaluations.
-
-    Returns
-    -------
-    ndarray, shape (len(gains), len(delays))
-        ``alpha[i, j]`` at ``K = gains[i]``, ``T = delays[j]`` (1/s), Newton-refined.
-
-    Notes
-    -----
-    The stability chart of eqs. (25)-(27) of Palafox & Spong, on the 3-node reduction (exact for any N).
-    """
-    from .graph import paper_graph
-
-    gains = np.asarray(gains, dtype=float).reshape(-1)
-    delays = np.asarray(delays, dtype=float).reshape(-1)
-    for gain in gains:
-        if not (math.isfinite(gain) and gain > 0):
-            raise ValueError(f"gains must be finite and > 0, got {gain!r}")
-    for tau in delays:
-        if not (math.isfinite(tau) and tau >= 0):
-            raise ValueError(f"delays must be finite and >= 0 s, got {tau!r}")
-    template = reduce_identical_leaves(paper_graph(n_robots, 1.0, 1.0)) if n_robots > 1 else \
-        system_from_graph(paper_graph(1, 1.0, 1.0))
-    out = np.empty((gains.size, delays.size))
-    if not time_scaling:
-        for i, gain in enumerate(gains):
-            for j, tau in enumerate(delays):
-                out[i, j] = _scaled_abscissa(template, gain, tau, order)
-        return out
-    # alpha(K, T) = K alpha(1, K T): evaluate once per distinct product K T
-    products = np.outer(gains, delays)
-    keys = np.round(products, 12 - int(np.floor(np.log10(max(products.max(), 1e-300)))))
-    unique, inverse = np.unique(keys, return_inverse=True)
-    firsts = {}
-    for flat, key_index in enumerate(inverse.reshape(-1)):
-        firsts.setdefault(key_index, flat)
-    values = np.empty(unique.size)
-    for key_index, flat in firsts.items():
-        values[key_index] = _scaled_abscissa(template, 1.0, float(products.reshape(-1)[flat]), order)
-    return gains[:, None] * values[inverse.reshape(products.shape)]
-
-
-def _scaled_abscissa(template: DelaySystem, gain: float, tau: float, order: int) -> float:
-    """The abscissa of the one-gain template scaled to gain K and delay T."""
-    sys_kt = DelaySystem(gain * template.a0, tuple((tau, gain * m) for _, m in template.delayed), template.names,
-                         tuple(gain * r for r in template.exact_roots))
-    return rightmost_roots(sys_kt, n_roots=1, order=order).abscissa
-
-
-def pade_closed_loop(system: DelaySystem, pade_order: int):
-    """The LTI model with every delay replaced by its Padé approximant, built with python-control.
-
-    Parameters
-    ----------
-    system : DelaySystem
-        The DDE.
-    pade_order : int
-        Degree of each Padé approximant (1 to 12; higher orders are ill-conditioned in python-control).
-
-    Returns
-    -------
-    control.StateSpace
-        The closed loop ``G = (A0, [A_1 ... A_k], I, 0)`` with positive feedback through the Padé blocks;
-        its poles approximate the rightmost characteristic roots.
-
-    Raises
-    ------
-    ValueError
-        If `pade_order` is outside 1..12.
-
-    Notes
-    -----
-    Approximates eqs. (25)-(27) of Palafox & Spong by ``exp(-s tau) ~ pade(tau, order)``.
-    """
-    import control
-
-    if not isinstance(pade_order, (int, np.integer)) or not 1 <= pade_order <= 12:
-        raise ValueError(f"pade_order must be a whole number in 1..12, got {pade_order!r}")
-    n = system.n
-    b = np.hstack([m for _, m in system.delayed]) if system.delayed else np.zeros((n, 0))
-    plant = control.ss(system.a0, b, np.eye(n), np.zeros((n, b.shape[1])))
-    if not system.delayed:
-        return plant
-    blocks = []
-    for tau, _ in system.delayed:
-        num, den = control.pade(tau, pade_order)
-        p = control.tf2ss(num, den)
-        blocks.append((np.kron(np.eye(n), p.A), np.kron(np.eye(n), p.B), np.kron(np.eye(n), p.C),
-                       np.kron(np.eye(n), p.D)))
-    a = _blockdiag([blk[0] for blk in blocks])
-    bb = np.vstack([blk[1] for blk in blocks])
-    c = _blockdiag([blk[2] for blk in blocks])
-    d = np.vstack([blk[3] for blk in blocks])
-    delay_blocks = control.ss(a, bb, c, d)
-    return control.feedback(plant, delay_blocks, sign=1)
-
-
 _WINDOW = 0.5
 """Eigenvalues of the order-M generator with ``|Im lambda| tau_max > _WINDOW M`` are not trusted."""
 
@@ -685,15 +570,3 @@ def _barycentric(x: np.ndarray, xi: float) -> np.ndarray:
         return out
     terms = w / diff
     return terms / terms.sum()
-
-
-def _blockdiag(mats: list[np.ndarray]) -> np.ndarray:
-    rows = sum(m.shape[0] for m in mats)
-    cols = sum(m.shape[1] for m in mats)
-    out = np.zeros((rows, cols))
-    r = c = 0
-    for m in mats:
-        out[r:r + m.shape[0], c:c + m.shape[1]] = m
-        r += m.shape[0]
-        c += m.shape[1]
-    return out
