@@ -121,3 +121,13 @@ def test_from_graph_places_outputs():
 def test_signal_is_a_plus_b_sine():
     s = Signal(1.0, 2.0, 0.5, 0.25)
     np.testing.assert_allclose(s([0.0, 3.0]), 1 + 2 * np.sin(0.5 * np.array([0.0, 3.0]) + 0.25), rtol=1e-15)
+
+
+@pytest.mark.parametrize("value,match", [("-0.1", r"edges\.f-r1\.delay must be a finite number >= 0"),
+                                         ("nan", r"edges\.f-r1\.delay must be a finite number >= 0"),
+                                         ("inf", r"edges\.f-r1\.delay must be a finite number >= 0")],
+                         ids=["negative", "nan", "inf"])
+def test_bad_edge_delay_is_refused(value, match):
+    text = BASE + '[[edges]]\na = "m"\nb = "f"\n[[edges]]\na = "f"\nb = "r1"\n'
+    with pytest.raises(NetworkError, match=match):
+        network_from_text(text, [f"edges.f-r1.delay={value}"])
