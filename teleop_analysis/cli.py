@@ -114,7 +114,7 @@ def _report(args) -> int:
     files = write_ledger(ledger, out)
     print("[2/4] figures", flush=True)
     records = write_figures(out, progress=lambda name: print(f"  drawing {name}", flush=True))
-    pages, index, problems = _report_page(args, out, ledger)
+    pages, index, problems = _report_page(args, out, ledger, [r.spec.name for r in records])
     elapsed = time.perf_counter() - start
 
     print("\nSummary")
@@ -133,7 +133,7 @@ def _report(args) -> int:
     return 1 if failed or problems else 0
 
 
-def _report_page(args, out, ledger):
+def _report_page(args, out, ledger, figure_order):
     """Steps 3-4 of ``report``: execute and render the notebooks, write ``index.html``, check its links."""
     from .cli_section5 import report_section5
     from .html import check_page, render_notebooks, write_index
@@ -149,7 +149,10 @@ def _report_page(args, out, ledger):
             flush=True))
     print("[4/4] index.html", flush=True)
     scenario = Path(__file__).parent / "scenarios" / "paper_section5.toml"
-    index = write_index(out, ledger, pages, scenario=scenario if scenario.is_file() else None)
+    from .figures.section5 import ANIMATION_NAME
+
+    index = write_index(out, ledger, pages, scenario=scenario if scenario.is_file() else None,
+                        figure_order=[*figure_order, ANIMATION_NAME])
     return pages, index, check_page(index)
 
 

@@ -253,7 +253,7 @@ def render_notebooks(paths: Sequence[Path | str], outdir: Path | str, workers: i
 
 
 def write_index(outdir: Path | str, ledger: Ledger, notebooks: Iterable[NotebookPage] = (),
-                scenario: Path | str | None = None, notes: Iterable[tuple[str, str]] = ()) -> Path:
+                scenario: Path | str | None = None, figure_order: Sequence[str] = ()) -> Path:
     """Write ``outdir/index.html``: the claims ledger, the printed equations, every figure, the notebooks.
 
     Parameters
@@ -267,8 +267,9 @@ def write_index(outdir: Path | str, ledger: Ledger, notebooks: Iterable[Notebook
         Rendered notebooks to link (their pages must lie under `outdir`).
     scenario : path-like, optional
         The scenario file (TOML) of the Section V run, shown verbatim.
-    notes : iterable of (str, str)
-        Extra (title, plain text) sections, e.g. how the run was made.
+    figure_order : sequence of str
+        Figure names (file stems) in the order to show them, e.g. paper order; figures not named follow,
+        sorted by name.
 
     Returns
     -------
@@ -288,12 +289,10 @@ def write_index(outdir: Path | str, ledger: Ledger, notebooks: Iterable[Notebook
         ("summary", "Summary", _summary(ledger, outdir, notebooks)),
         ("ledger", "Claims ledger", _ledger_section(ledger)),
         ("equations", "The paper's equations as printed", _equations_section()),
-        ("figures", "Figures", _figures_section(outdir)),
+        ("figures", "Figures", _figures_section(outdir, figure_order)),
         ("notebooks", "Notebooks", _notebooks_section(outdir, notebooks)),
         ("scenario", "Section V scenario", _scenario_section(scenario)),
     ]
-    for i, (title, text) in enumerate(notes):
-        sections.append((f"note-{i + 1}", title, f"<pre>{html.escape(text)}</pre>"))
     sections.append(("environment", "Versions", _environment_section()))
     nav = "".join(f'<li><a href="#{sid}">{html.escape(title)}</a></li>' for sid, title, _ in sections)
     body = "".join(f'<section id="{sid}"><h2>{html.escape(title)}</h2>{content}</section>'
@@ -391,7 +390,8 @@ vertical-align:top;text-align:left}th{background:#f0f0f0}
 .claim.v-verified{border-color:#5a5}.claim.v-refuted{border-color:#c44}.claim.v-conditional{border-color:#d90}
 .claim.v-numerically-supported{border-color:#47c}.claim.v-undecided{border-color:#999}
 .claim{background:none}.claim h3 a{color:inherit;text-decoration:none}
-figure{margin:1.2rem 0;padding:.6rem;border:1px solid #e2e2e2;max-width:44rem}figure img{max-width:100%;height:auto}
+figure{display:inline-block;vertical-align:top;box-sizing:border-box;width:calc(50% - .6rem);margin:.3rem .2rem;
+padding:.5rem;border:1px solid #e2e2e2}figure img{width:100%;height:auto}
 figcaption{font-size:.9rem;margin-top:.4rem}
 math[display="block"]{margin:.4rem 0}.eq{margin:.8rem 0;overflow-x:auto}
 mtable.bmatrix,mtable.pmatrix,mtable.vmatrix{padding:.1em .4em;margin:0 .15em}
@@ -514,13 +514,13 @@ def _figure_files(outdir: Path) -> list[Path]:
     return sorted(list(figdir.glob("*.png")) + list(figdir.glob("*.gif")))
 
 
-def _figures_section(outdir: Path) -> str:
+def _figures_section(outdir: Path, figure_order: Sequence[str]) -> str:
     files = _figure_files(outdir)
     if not files:
         return "<p>No figures were drawn.</p>"
     captions_file = outdir / "figures" / "captions.json"
     captions = json.loads(captions_file.read_text(encoding="utf-8")) if captions_file.exists() else {}
-    order = {name: i for i, name in enumerate(captions)}  # captions.json lists names sorted; keep that order
+    order = {name: i for i, name in enumerate(figure_order)}
     files.sort(key=lambda p: (order.get(p.stem, len(order)), p.stem, p.suffix))
     out = []
     for f in files:
