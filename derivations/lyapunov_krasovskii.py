@@ -57,8 +57,30 @@ def example_graphs() -> dict[str, Graph]:
 
 def claims() -> list[Claim]:
     """Return the claims on (28)-(30) and the remark after the proof of Prop. 4.3."""
-    return [_storage_claim(), _typography_claim(), _printed_derivative_claim(), _corrected_claim(),
+    return [_network_claim(), _storage_claim(), _typography_claim(), _printed_derivative_claim(), _corrected_claim(),
             _integral_delay_claim(), _gain_remark_claim(), _tree_assumption_claim()]
+
+
+def _network_claim() -> Claim:
+    ok, sizes = True, []
+    for n in N_RANGE:
+        m = linear_network_model(paper_graph(n))
+        p = printed.eq25_27(n).expr
+        ok &= all(sp.expand(p[k] - m.rhs[k].xreplace(single_gain(m, K_c))) == sp.zeros(2, 1) for k in m.graph.names)
+        sizes.append(len(m.graph.names))
+    return Claim(
+        id="eq25-27",
+        equation="(25)-(27)",
+        statement="With controls (13) and (22)-(24) the master, the formation and the robots simplify to the linear "
+                  "delayed network (25)-(27), with one gain K and the master anchored by -K q_m.",
+        verdict=Verdict.VERIFIED if ok else Verdict.REFUTED,
+        correct_form=None if ok else "see evidence",
+        evidence=f"The network model built from Fig. 4 as data (node k: sum_j K_kj (q_j(t - T_kj) - q_k) - K^o_k q_k) "
+                 f"with every K_kj and K^o_m set to K equals the printed (25)-(27) entry by entry for N = "
+                 f"{N_RANGE.start}..{N_RANGE.stop - 1} ({sizes[0]} to {sizes[-1]} nodes): {ok}. The reduction of "
+                 "the unicycles' offset points to integrators q' = u (eq6) is what makes (25)-(27) exact; the "
+                 "master's reduction through (22)-(24) is not re-checked here.",
+    )
 
 
 def _storage_claim() -> Claim:

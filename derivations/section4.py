@@ -204,7 +204,7 @@ def _lasalle_claim() -> Claim:
             "Introduction to Functional Differential Equations, 1993, Ch. 5) once the largest invariant subset of {V' = 0} is {0}: on it q_m = 0, so (25) gives "
             "q_f(t - T_mf) = 0, and q_k(t) = q_j(t - T_kj) carries q = 0 along every edge: this needs a connected "
             "graph and an anchor;",
-            "V is bounded between |q(t)|^2 and (1 + max_k sum_j K_kj T_kj) ||q_t||^2, so trajectories are bounded and "
+            "V is bounded between |q(t)|^2 and (1 + sum_k sum_j K_kj T_kj) ||q_t||^2, so trajectories are bounded and "
             "the invariance principle applies on the state space C([-tau_max, 0]).",
         ),
         correct_form="V' <= 0 and the largest invariant set in {V' = 0} is {0} for a connected, anchored graph, "

@@ -169,7 +169,7 @@ def test_functional_does_not_increase_along_the_exact_solution():
 
 
 @pytest.mark.parametrize("claim_id,verdict", [
-    ("eq28-storage", "refuted"), ("eq29-typography", "refuted"), ("eq29-30", "refuted"),
+    ("eq25-27", "verified"), ("eq28-storage", "refuted"), ("eq29-typography", "refuted"), ("eq29-30", "refuted"),
     ("prop4.3-derivative", "conditional"), ("eq28-integral-delay", "verified"), ("prop4.3-remark", "verified"),
     ("assumption4.1", "refuted"),
 ])
