@@ -366,7 +366,11 @@ def _property3_claim() -> Claim:
     q_ss = sp.simplify(-total.inv() * b)
     coupling = sp.simplify(kk * (q_ss[1] - q_ss[0]))
     ratio = sp.simplify(coupling / (q_ss[1] - q_ss[0]))
-    ok = ratio == kk and sp.simplify(coupling) != 0
+    b_robot = sp.zeros(n + 2, 1)
+    b_robot[2] = w  # the same constraint on robot 1 instead: it propagates through the formation to the master
+    q_rob = sp.simplify(-total.inv() * b_robot)
+    coupling_robot = sp.simplify(kk * (q_rob[1] - q_rob[0]))
+    ok = ratio == kk and sp.simplify(coupling) != 0 and sp.simplify(coupling_robot - w) == 0
     return Claim(
         id="property3",
         equation="Sec. IV-A, property 3",
@@ -378,7 +382,11 @@ def _property3_claim() -> Claim:
                  f"formation: the steady state (delay-independent) is q_m = {sp.sstr(q_ss[0])}, q_f = "
                  f"{sp.sstr(q_ss[1])}; the master's coupling K (q_f(t - T) - q_m) -> {sp.sstr(coupling)}, which is "
                  f"K times the master-formation position error (ratio {sp.sstr(ratio)}) and non-zero exactly when the "
-                 "formation is constrained. The master's force law (32) that renders it is checked with (21)-(24).",
+                 f"formation is constrained. With the constraint on robot 1 instead (the paper: 'such error is "
+                 f"propagated to the formation'), q_r1 = {sp.sstr(q_rob[2])}, q_f = {sp.sstr(q_rob[1])}, q_m = "
+                 f"{sp.sstr(q_rob[0])}, and the master's coupling is again {sp.sstr(coupling_robot)}: the whole "
+                 "constraint reaches the master. The master's force law (32) that renders it is checked with "
+                 "(21)-(24).",
     )
 
 
