@@ -26,6 +26,7 @@ __all__ = [
     "STORAGE",
     "STORAGE_RATE",
     "STORAGE_SYMBOLS",
+    "PRINTED",
 ]
 
 _t = sp.Symbol("t", real=True)
@@ -193,3 +194,9 @@ def eq31(n_robots: int = 3) -> PrintedEquation:
         r"E = \begin{bmatrix} q_f(t - T_{f1}) - q_1(t) \\ \vdots \\ q_f(t - T_{fn}) - q_n(t) \end{bmatrix}",
         "T_fi is read as the delay symbol T_f_ri of the link f-r_i",
     )
+
+
+PRINTED: dict[str, PrintedEquation] = {
+    eq.number: eq for eq in (eq25_27(3), eq28(3), STORAGE, STORAGE_RATE, eq29_30(3), eq31(3))
+}
+"""The Sec. IV equations for the paper's Sec. V network (N = 3), keyed by number, for the report."""
