@@ -175,3 +175,43 @@ def test_functional_does_not_increase_along_the_exact_solution():
 ])
 def test_verdicts(ledger, claim_id, verdict):
     assert ledger[claim_id].verdict.value == verdict
+
+
+def _random_tree(seed: int):
+    """A random tree on 3..9 nodes (node i > 0 linked to a random earlier node), random per-direction delays."""
+    from teleop_analysis.graph import Node
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, 10))
+    nodes = [Node("m", "master"), Node("f", "formation")] + [Node(f"r{i}", "robot") for i in range(1, n - 1)]
+    names = [x.name for x in nodes]
+    edges = [Edge(names[int(rng.integers(0, i))], names[i], float(rng.uniform(0.5, 5)), float(rng.uniform(0, 2)),
+                  None, float(rng.uniform(0, 2))) for i in range(1, n)]
+    return Graph(tuple(nodes), tuple(edges), {"m": 1.0})
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_trees_complete_the_square(seed):
+    g = _random_tree(seed)
+    g.check_assumptions()
+    lk = lyapunov_krasovskii(g)
+    assert sp.expand(lk.residual().xreplace(symmetric_gains(lk.model))) == 0
+    assert lyapunov_krasovskii(g, node_weights=detailed_balance_weights(g)).residual() == 0
+
+
+def test_functional_along_refuses_a_step_that_does_not_divide_a_delay():
+    from teleop_analysis.model.lyapunov import functional_along
+
+    g = paper_graph(1, 1.0, 0.5)
+    times = np.arange(0.0, 1.0, 0.03)
+    outputs = {k: np.zeros((times.size, 2)) for k in g.names}
+    with pytest.raises(ValueError, match="does not divide the delay"):
+        functional_along(lyapunov_krasovskii(g), times, outputs)
+
+
+def test_printed_formation_error_has_one_block_per_robot():
+    e = printed.eq31(4).expr
+    assert e.shape == (8, 1)
+    # each row is q_f(t - T_f_ri) - q_i(t): the formation's function at a delayed time minus the robot's at t
+    t = sp.Symbol("t", real=True)
+    assert all(len(row.atoms(sp.core.function.AppliedUndef)) == 2 and row.has(t) for row in e)
