@@ -112,8 +112,10 @@ def _report(args) -> int:
     print("[1/4] claims ledger", flush=True)
     ledger = _ledger(progress=step)
     files = write_ledger(ledger, out)
+    t_ledger = time.perf_counter()
     print("[2/4] figures", flush=True)
     records = write_figures(out, progress=lambda name: print(f"  drawing {name}", flush=True))
+    t_figures = time.perf_counter()
     pages, index, problems = _report_page(args, out, ledger, [r.spec.name for r in records])
     elapsed = time.perf_counter() - start
 
@@ -129,7 +131,8 @@ def _report(args) -> int:
     print(f"  {'page':<24} {index}")
     print(f"  {'page links':<24} " + ("every link and image resolves, nothing external" if not problems
                                       else f"{len(problems)} PROBLEMS: " + "; ".join(problems[:5])))
-    print(f"  {'time':<24} {elapsed:.1f} s")
+    print(f"  {'time':<24} {elapsed:.1f} s (ledger {t_ledger - start:.1f} s, figures {t_figures - t_ledger:.1f} s, "
+          f"animation, notebooks and page {elapsed - (t_figures - start):.1f} s)")
     return 1 if failed or problems else 0
 
 
