@@ -34,6 +34,8 @@ from teleop_analysis.model.nonlinear_network import network_model  # noqa: E402
 from teleop_analysis.network import Network, load_network  # noqa: E402
 from teleop_analysis.sim import Settings, build_plan, simulate, stiffness_rate, sweep  # noqa: E402
 from teleop_analysis.sim.exact import linear_exact  # noqa: E402
+from teleop_analysis.model import network as _lin, nonlinear_network as _nn  # noqa: E402
+from teleop_analysis.sim import core as _core  # noqa: E402
 
 K, T, T_END, T_ACC = 10.0, 0.5, 100.0, 10.0
 ROWS: list[str] = []
@@ -74,14 +76,20 @@ def _exact(n_robots, q0):
 
 
 def _ours(net, h, method="auto", compile_=False, horizon=T_END):
-    """Setup and run times of our simulator, and its outputs (n_t, n, 2)."""
+    """Setup and run times of our simulator, and its outputs (n_t, n, 2).
+
+    Setup starts from empty caches: sympy model generation, casadi build, segment build (and C compile).
+    """
+    _core._build_plan.cache_clear()
+    _nn._build.cache_clear()
+    _lin.linear_network_model.cache_clear()
     t0 = time.perf_counter()
     settings = Settings(horizon=horizon, step=h, method=method, compile=compile_)
     model = network_model(net, "linear")
     plan = build_plan(model, settings)
     n_steps = int(round(horizon / h))
     n_int = -(-n_steps // plan.L)
-    k = max(1, min(n_int, settings.segment_steps // plan.L))
+    k = max(1, min(n_int, max(4, settings.segment_steps // plan.L)))
     plan.segment(k)
     if n_int % k:
         plan.segment(n_int % k)
@@ -102,7 +110,8 @@ def _err(values, exact):
 
 
 def linear(sizes, skip_slow):
-    _row("N", "solver", "settings", "max error on [0, 10]", "setup (s)", "run on [0, 100] (s)", "run / ours")
+    _row("N", "solver", "settings", "max error on [0, 10]", "setup (s)", "run on [0, 100] (s)",
+         "run / our fastest accurate row")
     _row(*["---"] * 7)
     for n in sizes:
         g = paper_graph(n, K, T)
@@ -110,25 +119,33 @@ def linear(sizes, skip_slow):
         net = Network.from_graph(g, {name: tuple(q0[i]) for i, name in enumerate(g.names)})
         exact = _exact(n, q0)
         rate = stiffness_rate(network_model(net, "linear"))
-        # Our step and method: the first of a short list (cheapest first) meeting 1e-9 on [0, 10].
-        chosen = None
-        for method, n_sub in (("gauss2", 100), ("gauss2", 200), ("gauss2", 400), ("rk4", 800), ("gauss2", 800)):
-            h = T / n_sub
-            if method == "rk4" and h * rate > 2.785:
-                continue
-            _, _, res = _ours(net, h, method, horizon=T_ACC)
-            err = _err(_sample(res, int(round(0.05 / h))), exact)
-            chosen = (h, err, res.method)
-            if err <= 1e-9:
-                break
-        h, err, method = chosen
-        setup, run, _ = _ours(net, h, method)
-        setup_c, run_c, _ = _ours(net, h, method, compile_=True)
-        ours = min(run, run_c)
-        _row(n, "casadi (ours)", f"{method}, h = T/{int(round(T / h))}", f"{err:.1e}", f"{setup:.2f}",
-             f"{run:.3f}", "1")
-        _row(n, "casadi (ours, JIT to C)", f"{method}, h = T/{int(round(T / h))}", f"{err:.1e}", f"{setup_c:.2f}",
-             f"{run_c:.3f}", f"{run_c / ours:.2f}")
+        # Our step: for each method, the first of T/100 .. T/800 meeting 1e-9 on [0, 10].
+        best = None
+        big = n >= 300  # keep the run short: the largest size is timed on [0, 10] and multiplied by 10
+        subs = (200, 1600) if big else (100, 200, 400, 800)
+        scale, note = (10, " (x10)") if big else (1, "")
+        for method in ("expo", "gauss2"):
+            for n_sub in subs:
+                h = T / n_sub
+                _, _, res = _ours(net, h, method, horizon=T_ACC)
+                err = _err(_sample(res, int(round(0.05 / h))), exact)
+                if err <= 1e-9 or n_sub == subs[-1]:
+                    break
+            horizon = T_ACC if big else T_END
+            setup, run, _ = _ours(net, h, method, horizon=horizon)
+            setup_c, run_c, _ = _ours(net, h, method, compile_=True, horizon=horizon)
+            run, run_c = scale * run, scale * run_c
+            for label, su, rn in (("casadi (ours)", setup, run), ("casadi (ours, JIT to C)", setup_c, run_c)):
+                _row(n, label, f"{method}, h = T/{n_sub}", f"{err:.1e}", f"{su:.2f}", f"{rn:.3f}{note}", "")
+            if best is None or min(run, run_c) < best[0]:
+                best = (min(run, run_c), h)
+        ours, h = best
+        # Ours at about JiTCDDE's accuracy (T/50, expo), for an equal-accuracy comparison.
+        _, _, res = _ours(net, T / 50, "expo", horizon=T_ACC)
+        err50 = _err(_sample(res, int(round(0.05 / (T / 50)))), exact)
+        setup50, run50, _ = _ours(net, T / 50, "expo", compile_=True, horizon=T_ACC if big else T_END)
+        _row(n, "casadi (ours, JIT to C)", "expo, h = T/50", f"{err50:.1e}", f"{setup50:.2f}",
+             f"{scale * run50:.3f}{note}", "")
         # numpy RK4: the same h if RK4-stable, else the largest stable T/n_sub.
         hn = h
         while hn * rate > 2.785:
@@ -144,18 +161,18 @@ def linear(sizes, skip_slow):
             numpy_rk4(g, q0, T_END, hn, 1000)
             run_np, note = time.perf_counter() - t0, ""
         _row(n, "numpy RK4 method of steps", f"h = T/{int(round(T / hn))}", f"{err_np:.1e}", "0",
-             f"{run_np:.2f}{note}", f"{run_np / ours:.0f}")
+             f"{run_np:.2f}{note}", f"{run_np / ours:.1f}")
         if n <= 30:
             times = np.arange(len(exact)) * 0.05
             t0 = time.perf_counter()
             vals = ddeint_run(g, q0, times)
             t_dd = time.perf_counter() - t0
             _row(n, "ddeint", "default (odeint, interpolated past)", f"{_err(vals, exact):.1e}", "0",
-                 f"{10 * t_dd:.2f} (x10)", f"{10 * t_dd / ours:.0f}")
+                 f"{10 * t_dd:.2f} (x10)", f"{10 * t_dd / ours:.1f}")
         for label, cse, tol in (("JiTCDDE default", False, None), ("JiTCDDE rtol = atol = 1e-10, do_cse", True, 1e-10)):
             dde, compile_s = jitcdde_setup(g, do_cse=cse)
             times = np.arange(len(exact)) * 0.05
-            long = n >= 300 and tol is not None
+            long = n >= 300
             t0 = time.perf_counter()
             vals = jitcdde_run(dde, q0, times if long else np.concatenate([times, [T_END]]), tol, tol)
             run_j = time.perf_counter() - t0
@@ -185,6 +202,10 @@ def sweep_bench(points=1000):
 def nonlinear():
     net = load_network()
     base = Settings.from_mapping(net.simulation)
+    t0 = time.perf_counter()
+    network_model(net, "nonlinear")
+    print(f"sympy model generation of the nonlinear Sec. V network (first in this process, including the "
+          f"kinematic, formation and potential models): {time.perf_counter() - t0:.2f} s")
     _row("Sec. V nonlinear", "settings", "max state difference on [0, 10] vs h/8 Gauss-2", "setup (s)",
          "run on [0, horizon] (s)")
     _row(*["---"] * 5)

@@ -160,12 +160,13 @@ class Plan:
         return ca.vertcat(f0, self.dfun(x0, f0, *z0, *zero, w0, dw0, p))
 
     def segment(self, K: int) -> ca.Function:
-        """``K`` intervals chained as nested casadi calls: ``seg(Xw, Fwa, Fwb, W, p) -> (X, F)`` (cached).
+        """``K`` intervals chained as nested casadi calls: ``seg(Xw, Fwa, Fwb, W, p) -> (X, Fw)`` (cached).
 
         ``Xw``, ``Fwa``, ``Fwb`` are the ``H + 1`` stored columns up to the segment's start (``Fwb`` is the
         derivative seen from the history side, which differs from ``Fwa`` only at ``t = 0``); ``W`` the
-        exogenous inputs of its ``K L`` steps (`stage_times`). Outputs the ``K L`` new columns. Only the window
-        and the results cross between Python and casadi, which is what makes the run fast; with
+        exogenous inputs of its ``K L`` steps (`stage_times`). Outputs the ``K L`` new state columns and the
+        last ``H + 1`` derivative columns (the next window). Only windows and results cross between Python and
+        casadi, which is what makes the run fast; with
         ``settings.compile`` the segment is compiled to C by casadi's JIT.
         """
         if K in self._segments:
@@ -194,8 +195,9 @@ class Plan:
         if self.settings.compile:
             opts = {"jit": True, "compiler": "shell", "jit_cleanup": True,
                     "jit_options": {"flags": ["-O1"], "verbose": False, "directory": tempfile.gettempdir()}}
-        fun = ca.Function(f"segment{K}", [Xw, Fwa, Fwb, W, p], [ca.horzcat(*xs[1:]), ca.horzcat(*fas[1:])],
-                          ["Xw", "Fwa", "Fwb", "W", "p"], ["X", "F"], opts)
+        fwin = _cols(fas, starts, K * L, H + 1)  # the derivatives the next segment needs, and no more
+        fun = ca.Function(f"segment{K}", [Xw, Fwa, Fwb, W, p], [ca.horzcat(*xs[1:]), fwin],
+                          ["Xw", "Fwa", "Fwb", "W", "p"], ["X", "Fw"], opts)
         self._segments[K] = fun
         return fun
 

@@ -79,12 +79,12 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     n_steps = int(np.ceil(settings.horizon / h - 1e-9))
     n_int = -(-n_steps // L)
     X = np.empty((plan.n_x, H + n_int * L + 1))
-    F = np.zeros((plan.levels * plan.n_x, X.shape[1]))
+    F = np.zeros((plan.levels * plan.n_x, H + 1))  # the derivatives of the current window only
     X[:, :H + 1] = x0[:, None]
     w0, dw0, _ = (v[:, 0] for v in _exogenous_derivatives(model, np.array([0.0])))
     F[:, H] = np.asarray(plan.initial_d(x0, w0, dw0, p)).ravel()
     _check(X[:, H:H + 1], 0, plan, settings)
-    K = max(1, min(n_int, settings.segment_steps // L))
+    K = max(1, min(n_int, max(4, settings.segment_steps // L)))  # >= 4 intervals: the window is a small part
     bounds = list(range(0, n_int, K))
     iterator = bounds
     if settings.progress:
@@ -94,7 +94,7 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
         k = min(K, n_int - i)
         n0 = i * L
         seg = plan.segment(k)
-        Xw, Fwa = X[:, n0:n0 + H + 1], F[:, n0:n0 + H + 1]
+        Xw, Fwa = X[:, n0:n0 + H + 1], F
         Fwb = Fwa.copy()
         if n0 == 0:
             Fwb[:, H] = 0.0  # the constant history's derivative at t = 0
@@ -104,10 +104,9 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
             raise SimulationDivergedError(
                 f"simulation failed in t = [{n0 * h:.6g}, {(n0 + k * L) * h:.6g}] s: the {plan.method} step could "
                 f"not be completed ({str(exc).splitlines()[-1][:200]}); try a smaller settings.step") from None
-        xs, fs = np.asarray(xs), np.asarray(fs)
+        xs, F = np.asarray(xs), np.asarray(fs)
         _check(xs, n0 + 1, plan, settings)
         X[:, H + n0 + 1:H + n0 + k * L + 1] = xs
-        F[:, H + n0 + 1:H + n0 + k * L + 1] = fs
     run_seconds = time.perf_counter() - t0
     times = np.arange(n_steps + 1) * h
     cols = slice(H, H + n_steps + 1)

@@ -50,7 +50,7 @@ class Settings:
     compile : bool
         Compile each segment of intervals to C with casadi's JIT (needs a C compiler; costs a compile).
     segment_steps : int
-        About how many steps one casadi call advances (whole delay intervals, at least one).
+        About how many steps one casadi call advances (whole delay intervals, at least four).
     """
 
     horizon: float = 10.0
