@@ -15,8 +15,8 @@ import sympy as sp
 
 from teleop_analysis.claims import Claim, Verdict
 from teleop_analysis.graph import Edge, Graph, paper_graph
-from teleop_analysis.spectrum import (DelaySystem, rightmost_roots, spectral_abscissa, stability_chart,
-                                      system_from_graph)
+from teleop_analysis.spectrum import (DelaySystem, rate_ceiling, rightmost_roots, spectral_abscissa,
+                                      stability_chart, system_from_graph)
 
 __all__ = ["ORDER", "SEC5_OUTPUTS", "claims", "consensus_value", "decay_rate", "simulate_linear", "speed_limit"]
 
@@ -100,22 +100,18 @@ def consensus_value(graph: Graph, q0: np.ndarray) -> np.ndarray:
 
 
 def speed_limit(n_robots: int) -> float:
-    """``ln(1 / rho)`` with ``rho`` the spectral radius of ``(D + E_m)^{-1} A`` (degrees, anchor, adjacency).
+    """`teleop_analysis.spectrum.rate_ceiling`: ``ln(1/rho)``, the limit of ``-T alpha`` as ``K -> infinity``.
 
     Parameters
     ----------
     n_robots : int
-        N >= 1 (the paper's graph with one gain and one delay).
+        N >= 1.
 
     Returns
     -------
     float
-        As ``K -> infinity`` at fixed ``T`` the spectral abscissa tends to ``-speed_limit / T``: dividing the
-        characteristic equation by ``K`` leaves ``det(D + E_m - exp(-lambda T) A) = 0``.
     """
-    a0, delayed = paper_graph(n_robots, 1.0, 1.0).linear_matrices()
-    rho = max(abs(np.linalg.eigvals(np.linalg.solve(-a0, delayed[0][1]))))
-    return float(np.log(1.0 / rho))
+    return rate_ceiling(n_robots)
 
 
 @lru_cache(maxsize=4)

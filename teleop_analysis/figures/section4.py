@@ -6,11 +6,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..graph import paper_graph
-from ..spectrum import generator_matrix, pade_closed_loop, reduce_identical_leaves, rightmost_roots, stability_chart
+from ..spectrum import (generator_matrix, pade_closed_loop, rate_ceiling, reduce_identical_leaves, rightmost_roots,
+                        stability_chart)
 from . import COLUMN_WIDTH, FigureSpec, style
 
 __all__ = ["ORDER", "figures", "draw_functional", "draw_spectrum", "draw_abscissa_vs_delay",
-           "draw_abscissa_vs_gain", "draw_chart", "speed_ceiling"]
+           "draw_abscissa_vs_gain", "draw_chart"]
 
 ORDER = 4
 
@@ -42,28 +43,6 @@ def figures() -> list[FigureSpec]:
                    "-alpha. The reader should see alpha < 0 everywhere (delay-independent stability) and level lines "
                    "that turn horizontal as K grows: once K T >> 1 the rate depends on T alone.", draw_chart),
     ]
-
-
-def speed_ceiling(n_robots: int = 3) -> float:
-    """``ln(1 / rho(D_E^{-1} A))`` for Fig. 4: the limit of ``-T alpha`` as ``K -> infinity``.
-
-    Parameters
-    ----------
-    n_robots : int
-        N >= 1.
-
-    Returns
-    -------
-    float
-        Dimensionless; the decay rate of (25)-(27) is below ``speed_ceiling / T`` for every gain.
-
-    Notes
-    -----
-    From the characteristic equation of eqs. (25)-(27) of Palafox & Spong divided by K.
-    """
-    a0, delayed = paper_graph(n_robots, 1.0, 1.0).linear_matrices()
-    rho = max(abs(np.linalg.eigvals(np.linalg.solve(-a0, delayed[0][1]))))
-    return float(np.log(1.0 / rho))
 
 
 def draw_functional():
@@ -158,7 +137,7 @@ def draw_abscissa_vs_delay(gains=(1.0, 10.0, 100.0), n_robots: int = 3):
         for i, k in enumerate(gains):
             a = stability_chart([k], delays, n_robots)[0]
             ax.loglog(delays, -a, color=f"C{i}", label=f"K = {k:g} 1/s")
-        ax.loglog(delays, speed_ceiling(n_robots) / delays, "k--", lw=0.8, label=r"ceiling $\ln(1/\rho)/T$")
+        ax.loglog(delays, rate_ceiling(n_robots) / delays, "k--", lw=0.8, label=r"ceiling $\ln(1/\rho)/T$")
         ax.set_ylim(1e-3, 2e2)
         ax.set_xlabel("T (s)")
         ax.set_ylabel(r"decay rate $-\alpha$ (1/s)")
@@ -189,7 +168,7 @@ def draw_abscissa_vs_gain(delays=(0.1, 0.5, 2.0), n_robots: int = 3):
         for i, tau in enumerate(delays):
             a = stability_chart(gains, [tau], n_robots)[:, 0]
             ax.loglog(gains, -a, color=f"C{i}", label=f"T = {tau:g} s")
-            ax.axhline(speed_ceiling(n_robots) / tau, color=f"C{i}", ls="--", lw=0.7)
+            ax.axhline(rate_ceiling(n_robots) / tau, color=f"C{i}", ls="--", lw=0.7)
         ax.set_ylim(1e-3, 1e2)
         ax.set_xlabel("K (1/s)")
         ax.set_ylabel(r"decay rate $-\alpha$ (1/s)")

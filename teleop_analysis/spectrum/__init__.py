@@ -5,7 +5,7 @@ One coordinate of (25)-(27) (x and y decouple and are identical) is the linear D
 ``q' = A_0 q + sum_i A_i q(t - tau_i)``; see `teleop_analysis.spectrum.roots` for the method.
 """
 
-from .chart import stability_chart
+from .chart import rate_ceiling, stability_chart
 from .pade import pade_closed_loop
 from .roots import (DEFAULT_ORDER, DelaySystem, Spectrum, SpectrumResolutionWarning, generator_matrix, newton_refine,
                     reduce_identical_leaves, rightmost_roots, spectral_abscissa, system_from_adjacency,
@@ -13,4 +13,4 @@ from .roots import (DEFAULT_ORDER, DelaySystem, Spectrum, SpectrumResolutionWarn
 
 __all__ = ["DelaySystem", "Spectrum", "SpectrumResolutionWarning", "system_from_graph", "system_from_adjacency",
            "reduce_identical_leaves", "generator_matrix", "newton_refine", "rightmost_roots", "spectral_abscissa",
-           "stability_chart", "pade_closed_loop", "DEFAULT_ORDER"]
+           "stability_chart", "rate_ceiling", "pade_closed_loop", "DEFAULT_ORDER"]

@@ -9,7 +9,7 @@ import numpy as np
 from ..graph import Graph, paper_graph
 from .roots import DelaySystem, reduce_identical_leaves, rightmost_roots
 
-__all__ = ["stability_chart"]
+__all__ = ["stability_chart", "rate_ceiling"]
 
 
 def stability_chart(gains, delays, n_robots: int = 3, order: int = 12, time_scaling: bool = True,
@@ -81,3 +81,27 @@ def _scaled_abscissa(template: DelaySystem, gain: float, tau: float, order: int)
     sys_kt = DelaySystem(gain * template.a0, tuple((tau * t_i, gain * m) for t_i, m in template.delayed),
                          template.names, tuple(gain * r for r in template.exact_roots))
     return rightmost_roots(sys_kt, n_roots=1, order=order).abscissa
+
+
+def rate_ceiling(n_robots: int = 3) -> float:
+    """``ln(1 / rho)`` for Fig. 4, ``rho`` the spectral radius of ``(D + E_m)^{-1} A``: the limit of ``-T alpha``.
+
+    Parameters
+    ----------
+    n_robots : int
+        N >= 1 (one gain K on every link and the anchor, one delay T).
+
+    Returns
+    -------
+    float
+        Dimensionless. As ``K -> infinity`` at fixed ``T`` the spectral abscissa tends to ``-rate_ceiling / T``:
+        dividing ``det(lambda I - A0 - A1 exp(-lambda T))`` by ``K`` leaves ``det(D + E_m - exp(-lambda T) A)``
+        (degrees, anchor, adjacency), whose root ``z = exp(-lambda T) = 1 / rho`` is real and simple.
+
+    Notes
+    -----
+    The delay's bound on the convergence rate of eqs. (25)-(27) of Palafox & Spong.
+    """
+    a0, delayed = paper_graph(n_robots, 1.0, 1.0).linear_matrices()
+    rho = max(abs(np.linalg.eigvals(np.linalg.solve(-a0, delayed[0][1]))))
+    return float(np.log(1.0 / rho))
