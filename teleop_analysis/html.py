@@ -171,8 +171,8 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) ->
     workdir = Path(tempfile.mkdtemp(prefix=f"nb-{path.stem}-"))
     nb.cells.insert(0, nbformat.v4.new_code_cell(_FIGURE_FORMATTER))
     try:
-        NotebookClient(nb, timeout=timeout, kernel_name="python3",
-                       resources={"metadata": {"path": str(workdir)}}).execute()
+        NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(workdir)}},
+                       extra_arguments=["--IPKernelApp.log_level=ERROR"]).execute()  # not its TCP warning
     except Exception as exc:  # noqa: BLE001 - a failing notebook is reported on the page, not hidden
         error = _one_line(exc)
     finally:
