@@ -38,7 +38,6 @@ def _symbolic_method_of_steps(q0, intervals=3):
     return t, pieces
 
 
-@pytest.mark.slow
 def test_matches_symbolic_method_of_steps_on_three_intervals():
     q0 = {"m": 1, "f": -2, "r1": 3}
     t, pieces = _symbolic_method_of_steps(q0)

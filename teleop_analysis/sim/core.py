@@ -107,6 +107,10 @@ class Plan:
         The step (s).
     method : str
         ``"rk4"``, ``"gauss2"`` or ``"expo"``, as chosen.
+    levels : int
+        Derivative levels stored per grid point (1: ``xdot``). A higher-order interpolant would store more.
+    dfun : casadi.Function or None
+        The rhs's time derivative, needed only when ``levels > 1``.
     groups : list of (int, ndarray)
         Per distinct positive delay ``m h``: ``m`` and the state indices delayed by it.
     L : int
@@ -114,8 +118,8 @@ class Plan:
     f : casadi.Function
         ``rhs(x, z_m..., w, p) -> xdot``.
     step : casadi.Function
-        ``step(x, d, hist, w, p) -> (x_next, d_next)``, ``d`` the stored derivatives (``xdot``, and ``xddot``
-        for expo: `levels` blocks of n_x rows).
+        ``step(x, d, hist, w, p) -> (x_next, d_next)``, ``d`` the stored derivatives (`levels` blocks of n_x
+        rows; every method here stores ``xdot`` only, ``levels = 1``).
     interval : casadi.Function
         `step` lifted by ``mapaccum`` over `L` steps.
     post : casadi.Function
