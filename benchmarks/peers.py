@@ -12,7 +12,7 @@ import time
 import numpy as np
 import scipy.sparse as sps
 
-__all__ = ["numpy_rk4", "ddeint_run", "jitcdde_setup", "jitcdde_run"]
+__all__ = ["numpy_rk4", "ddeint_run", "jitcdde_setup", "jitcdde_run", "jitcdde_nonlinear", "jitcdde_states"]
 
 
 def numpy_rk4(graph, q0, t_end, h, sample_every):
@@ -111,3 +111,50 @@ def jitcdde_run(dde, q0, times, rtol=None, atol=None):
     for i in range(len(early), len(times)):
         out[i] = dde.integrate(times[i]).reshape(-1, 2)
     return out
+
+
+def jitcdde_nonlinear(model, rtol=1e-10, atol=1e-10):
+    """JiTCDDE on a `DelayedNetworkModel` (the same sympy rhs, symbols replaced by JiTCDDE's y(i), y(i, t - T)).
+
+    The operator's piecewise-linear reference and the obstacles' a + b sin(w t + c) become expressions in t.
+    ``do_cse`` is off: JiTCDDE's sympy CSE fails on the potential's Piecewise. Returns (dde, compile seconds).
+    """
+    import symengine as se
+    import sympy as sp
+    from jitcdde import jitcdde, t, y
+
+    net = model.network
+    ts = sp.Symbol("t_jitc", real=True)
+
+    def pwl(times, vals):
+        pieces = [(vals[0], ts <= times[0])]
+        for (a, b), (va, vb) in zip(zip(times, times[1:]), zip(vals, vals[1:])):
+            pieces.append((va + (vb - va) * (ts - a) / (b - a), ts <= b))
+        return sp.Piecewise(*pieces, (vals[-1], True))
+
+    exo = [pwl(net.operator.times, net.operator.x), pwl(net.operator.times, net.operator.y)]
+    for o in net.obstacles:
+        exo += [o.x.a + o.x.b * sp.sin(o.x.w * ts + o.x.c), o.y.a + o.y.b * sp.sin(o.y.w * ts + o.y.c)]
+    index = {s: i for i, s in enumerate(model.state)}
+    sub = dict(zip(model.exogenous, exo))
+    sub.update(zip(model.parameters, model.parameter_values))
+    sub.update({s: sp.Symbol(f"Y{i}") for s, i in index.items()})
+    back = {se.Symbol(f"Y{i}"): y(i) for i in index.values()}
+    back[se.Symbol("t_jitc")] = t
+    for k, (c, (s, T)) in enumerate(model.delayed.items()):
+        sub[c] = sp.Symbol(f"D{k}")
+        back[se.Symbol(f"D{k}")] = y(index[s], t - T)
+    f = [se.sympify(e.xreplace(sub)).subs(back) for e in model.rhs]
+    t0 = time.perf_counter()
+    dde = jitcdde(f, verbose=False, max_delay=max(T for _, T in model.delayed.values()))
+    dde.compile_C(do_cse=False, verbose=False)
+    dde.set_integration_parameters(rtol=rtol, atol=atol)
+    return dde, time.perf_counter() - t0
+
+
+def jitcdde_states(dde, x0, times):
+    """Integrate from the constant past `x0` (``adjust_diff`` start); states at `times`, shape (n_t, n_x)."""
+    dde.constant_past(np.asarray(x0, dtype=float))
+    dde.adjust_diff()
+    past = dde.get_state()
+    return np.array([np.asarray(past.get_state(tt)) if tt <= dde.t else dde.integrate(tt) for tt in times])

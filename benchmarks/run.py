@@ -27,7 +27,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from peers import ddeint_run, jitcdde_run, jitcdde_setup, numpy_rk4  # noqa: E402
+from peers import (ddeint_run, jitcdde_nonlinear, jitcdde_run, jitcdde_setup, jitcdde_states,  # noqa: E402
+                   numpy_rk4)
 
 from teleop_analysis.graph import Edge, Graph, Node, paper_graph  # noqa: E402
 from teleop_analysis.model.nonlinear_network import network_model  # noqa: E402
@@ -210,18 +211,29 @@ def nonlinear():
          "run on [0, horizon] (s)")
     _row(*["---"] * 5)
     ref = simulate(net, base.replace(horizon=T_ACC, step=base.step / 8, method="gauss2"))
-    for method in ("rk4", "gauss2"):
+    for method, h in (("rk4", base.step), ("gauss2", base.step), ("rk4", base.step / 4)):
+        settings = base.replace(method=method, step=h)
         t0 = time.perf_counter()
-        plan = build_plan(network_model(net, "nonlinear"), base.replace(method=method))
-        plan.segment(max(1, base.segment_steps // plan.L))
+        plan = build_plan(network_model(net, "nonlinear"), settings)
+        plan.segment(max(4, settings.segment_steps // plan.L))
         setup = time.perf_counter() - t0
         t0 = time.perf_counter()
-        res = simulate(net, base.replace(method=method))
+        res = simulate(net, settings)
         run = time.perf_counter() - t0
-        n = int(round(T_ACC / base.step)) + 1
-        err = np.abs(res.state[:n] - ref.state[::8][:n]).max()
-        _row(f"N = 3, horizon {base.horizon:g} s", f"{method}, h = {base.step:g}", f"{err:.1e}", f"{setup:.2f}",
+        stride = int(round(h / (base.step / 8)))  # the reference runs at base.step / 8
+        n = int(round(T_ACC / h)) + 1
+        err = np.abs(res.state[:n] - ref.state[::stride][:n]).max()
+        _row(f"N = 3, horizon {base.horizon:g} s", f"{method}, h = {h:g}", f"{err:.1e}", f"{setup:.2f}",
              f"{run:.2f}")
+    # An independent solver on the same sympy model: JiTCDDE at rtol = atol = 1e-10.
+    dde, compile_s = jitcdde_nonlinear(network_model(net, "nonlinear"))
+    times = np.arange(0, T_ACC + 1e-9, base.step)
+    t0 = time.perf_counter()
+    vals = jitcdde_states(dde, network_model(net, "nonlinear").initial_state(), np.append(times, base.horizon))
+    run = time.perf_counter() - t0
+    err = np.abs(vals[:len(times)] - ref.state[::8][:len(times)]).max()
+    _row(f"N = 3, horizon {base.horizon:g} s", "JiTCDDE rtol = atol = 1e-10 (adjust_diff)", f"{err:.1e}",
+         f"{compile_s:.2f}", f"{run:.2f}")
 
 
 def main(argv=None):
