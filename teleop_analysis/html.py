@@ -290,7 +290,7 @@ def write_index(outdir: Path | str, ledger: Ledger, notebooks: Iterable[Notebook
         ("equations", "The paper's equations as printed", _equations_section()),
         ("figures", "Figures", _figures_section(outdir, figure_order)),
         ("notebooks", "Notebooks", _notebooks_section(outdir, notebooks)),
-        ("scenario", "Section V scenario", _scenario_section(scenario)),
+        ("scenario", "Section V scenario", _scenario_section(scenario, outdir)),
     ]
     sections.append(("environment", "Versions", _environment_section()))
     nav = "".join(f'<li><a href="#{sid}">{html.escape(title)}</a></li>' for sid, title, _ in sections)
@@ -499,11 +499,16 @@ def _notebooks_section(outdir: Path, notebooks: list[NotebookPage]) -> str:
             f"<table><tr><th>notebook</th><th>execution</th></tr>{''.join(rows)}</table>")
 
 
-def _scenario_section(scenario: Path | str | None) -> str:
+def _scenario_section(scenario: Path | str | None, outdir: Path) -> str:
+    runs = sorted((outdir / "section5").glob("*.npz")) if (outdir / "section5").is_dir() else []
+    data = ("<p>The saved runs (times, states, outputs, force at the master, with this scenario; read them with "
+            "<code>teleop_analysis.sim.Results.load</code>, redraw with <code>teleop-analysis figures</code>): "
+            + ", ".join(f'<a href="section5/{html.escape(p.name)}">{html.escape(p.name)}</a>' for p in runs)
+            + ".</p>") if runs else ""
     if scenario is None or not Path(scenario).is_file():
-        return "<p>No scenario file was given.</p>"
+        return "<p>No scenario file was given.</p>" + data
     scenario = Path(scenario)
-    return (f"<p>The scenario of the Section V run, <code>{html.escape(scenario.name)}</code>, verbatim:</p>"
+    return (data + f"<p>The scenario of the Section V run, <code>{html.escape(scenario.name)}</code>, verbatim:</p>"
             f"<pre>{html.escape(scenario.read_text(encoding='utf-8'))}</pre>")
 
 

@@ -55,6 +55,8 @@ def report(tmp_path_factory, ledger):
     src.mkdir()
     nbformat.write(nb, src / "01_tiny.ipynb")
     page_nb = render_notebook(src / "01_tiny.ipynb", out / "notebooks")
+    (out / "section5").mkdir()
+    np.savez(out / "section5" / "run.npz", t=np.arange(3.0))
     scenario = out / "src" / "scenario.toml"
     scenario.write_text('[network]\ndelay = 0.5  # s\n', encoding="utf-8")
     index = write_index(out, ledger, [page_nb], scenario=scenario)
@@ -86,7 +88,7 @@ def test_page_shows_every_figure_with_its_caption_and_pdf(report):
 
 def test_page_has_scenario_versions_and_typeset_equations(report):
     text = report["index"].read_text(encoding="utf-8")
-    assert "delay = 0.5  # s" in text
+    assert "delay = 0.5  # s" in text and 'href="section5/run.npz"' in text
     assert f"<td>numpy</td><td><code>numpy&gt;=" in text and f"<td>{np.__version__}</td>" in text
     assert text.count("<math ") >= 10, "the printed equations are not typeset as MathML"
     assert "<script src" not in text and "mathjax" not in text.lower()
