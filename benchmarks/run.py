@@ -85,12 +85,14 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END):
     _nn._build.cache_clear()
     _lin.linear_network_model.cache_clear()
     t0 = time.perf_counter()
-    settings = Settings(horizon=horizon, step=h, method=method, compile=compile_)
+    # Results every 0.05 s, like the peers' output (save_every divides every delay at these steps).
+    settings = Settings(horizon=horizon, step=h, method=method, compile=compile_,
+                        save_every=max(1, int(round(0.05 / h))))
     model = network_model(net, "linear")
     plan = build_plan(model, settings)
     n_steps = int(round(horizon / h))
     n_int = -(-n_steps // plan.L)
-    k = max(1, min(n_int, max(4, settings.segment_steps // plan.L)))
+    k = max(1, min(n_int, max(4, settings.segment_steps // plan.L)))  # as simulate does
     plan.segment(k)
     if n_int % k:
         plan.segment(n_int % k)
@@ -101,8 +103,9 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END):
     return setup, run, res
 
 
-def _sample(res, every):
-    return np.stack([res.outputs[k][::every] for k in res.nodes], axis=1)
+def _sample(res, every=None):
+    """Outputs at 0.05 s spacing (the runs already save every 0.05 s), shape (n_t, n, 2)."""
+    return np.stack([res.outputs[k] for k in res.nodes], axis=1)
 
 
 def _err(values, exact):

@@ -223,3 +223,20 @@ def test_exponential_method_refuses_what_it_cannot_do():
         simulate(net, Settings(horizon=1.0, step=0.05, method="expo"), parameters=[1.0] * 5)
     with pytest.raises(ValueError, match="needs a network whose rhs is affine with a diagonal undelayed part"):
         simulate(_net(1, delay=0.0), Settings(horizon=1.0, step=0.05, method="expo"))
+
+
+@pytest.mark.parametrize("level", ["linear", "nonlinear"])
+def test_save_every_keeps_the_same_points(level):
+    net = _net(2) if level == "linear" else Network.from_graph(paper_graph(2), START_NL, master_model="unicycle")
+    full = simulate(net, Settings(horizon=1.7, step=0.01, level=level))
+    thin = simulate(net, Settings(horizon=1.7, step=0.01, level=level, save_every=5))
+    # The same steps are taken; only every 5th point is kept, so the values agree to round-off (the same
+    # operations in the same order; 1e-13 allows a different evaluation order inside casadi's graphs).
+    assert thin.times[-1] == pytest.approx(1.7, abs=1e-12)  # 170 steps = 34 saved intervals of 5
+    np.testing.assert_allclose(thin.state, full.state[::5], rtol=0, atol=1e-13, err_msg="saved states")
+    np.testing.assert_allclose(thin.coupling, full.coupling[::5], rtol=0, atol=1e-12, err_msg="coupling")
+    with pytest.raises(ValueError, match=r"settings\.save_every = 7 must divide every delay"):
+        simulate(net, Settings(horizon=1.0, step=0.01, level=level, save_every=7))
+
+
+START_NL = {"m": (0.5, -0.5), "r1": (3.0, -3.0), "r2": (-3.0, -3.0)}

@@ -164,12 +164,12 @@ class Plan:
         return ca.vertcat(f0, self.dfun(x0, f0, *z0, *zero, w0, dw0, p))
 
     def segment(self, K: int) -> ca.Function:
-        """``K`` intervals chained as nested casadi calls: ``seg(Xw, Fwa, Fwb, W, p) -> (X, Fw)`` (cached).
+        """``K`` intervals chained as nested casadi calls: ``seg(Xw, Fwa, Fwb, W, p) -> (X, Xw', Fw')`` (cached).
 
         ``Xw``, ``Fwa``, ``Fwb`` are the ``H + 1`` stored columns up to the segment's start (``Fwb`` is the
         derivative seen from the history side, which differs from ``Fwa`` only at ``t = 0``); ``W`` the
-        exogenous inputs of its ``K L`` steps (`stage_times`). Outputs the ``K L`` new state columns and the
-        last ``H + 1`` derivative columns (the next window). Only windows and results cross between Python and
+        exogenous inputs of its ``K L`` steps (`stage_times`). Outputs every ``settings.save_every``-th new
+        state column, and the last ``H + 1`` state and derivative columns (the next window). Only windows and results cross between Python and
         casadi, which is what makes the run fast; with
         ``settings.compile`` the segment is compiled to C by casadi's JIT.
         """
@@ -200,8 +200,12 @@ class Plan:
             opts = {"jit": True, "compiler": "shell", "jit_cleanup": True,
                     "jit_options": {"flags": ["-O1"], "verbose": False, "directory": tempfile.gettempdir()}}
         fwin = _cols(fas, starts, K * L, H + 1)  # the derivatives the next segment needs, and no more
-        fun = ca.Function(f"segment{K}", [Xw, Fwa, Fwb, W, p], [ca.horzcat(*xs[1:]), fwin],
-                          ["Xw", "Fwa", "Fwb", "W", "p"], ["X", "Fw"], opts)
+        xwin = _cols(xs, starts, K * L, H + 1)
+        every = self.settings.save_every
+        new = ca.horzcat(*xs[1:])
+        keep = new if every == 1 else new[:, list(range(every - 1, K * L, every))]
+        fun = ca.Function(f"segment{K}", [Xw, Fwa, Fwb, W, p], [keep, xwin, fwin],
+                          ["Xw", "Fwa", "Fwb", "W", "p"], ["X", "Xw_next", "Fw_next"], opts)
         self._segments[K] = fun
         return fun
 
@@ -327,7 +331,12 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
     f = casadi_function("rhs", inputs, [("xdot", rhs)])
     outputs = sp.Matrix([e for k in model.network.graph.names for e in model.outputs[k]])
     post = casadi_function("post", inputs, [("outputs", outputs), ("coupling", model.coupling.xreplace(sub))])
-    L = min((m for m, _ in groups), default=max(1, min(200, math.ceil(settings.horizon / h))))
+    every = settings.save_every
+    L = min((m for m, _ in groups), default=every * max(1, min(200, math.ceil(settings.horizon / h)) // every))
+    bad = [m for m, _ in groups if m % every]
+    if bad:
+        raise ValueError(f"settings.save_every = {every} must divide every delay in steps ({sorted(m for m, _ in groups)} "
+                         f"at h = {h:.6g} s), so that the delayed values of saved points are saved points")
     levels, dfun = 1, None
     if method == "rk4":
         step = _rk4_step(f, groups, len(state), len(model.exogenous), h)

@@ -75,15 +75,16 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     if x0.shape != (plan.n_x,) or not np.all(np.isfinite(x0)):
         raise ValueError(f"initial_state must be {plan.n_x} finite numbers ({', '.join(model.state_labels)})")
     t0 = time.perf_counter()
-    h, L, H = plan.h, plan.L, plan.history_columns
-    n_steps = int(np.ceil(settings.horizon / h - 1e-9))
+    h, L, H, every = plan.h, plan.L, plan.history_columns, settings.save_every
+    n_steps = every * -(-int(np.ceil(settings.horizon / h - 1e-9)) // every)
     n_int = -(-n_steps // L)
-    X = np.empty((plan.n_x, H + n_int * L + 1))
-    F = np.zeros((plan.levels * plan.n_x, H + 1))  # the derivatives of the current window only
-    X[:, :H + 1] = x0[:, None]
+    S = np.empty((plan.n_x, n_int * L // every + 1))  # the saved grid points, every `every` steps
+    S[:, 0] = x0
+    Xw = np.repeat(x0[:, None], H + 1, axis=1)  # the current window of H + 1 states
+    F = np.zeros((plan.levels * plan.n_x, H + 1))  # and of their derivatives
     w0, dw0, _ = (v[:, 0] for v in _exogenous_derivatives(model, np.array([0.0])))
     F[:, H] = np.asarray(plan.initial_d(x0, w0, dw0, p)).ravel()
-    _check(X[:, H:H + 1], 0, plan, settings)
+    _check(Xw[:, H:], 0.0, h, plan, settings)
     K = max(1, min(n_int, max(4, settings.segment_steps // L)))  # >= 4 intervals: the window is a small part
     bounds = list(range(0, n_int, K))
     iterator = bounds
@@ -94,38 +95,42 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
         k = min(K, n_int - i)
         n0 = i * L
         seg = plan.segment(k)
-        Xw, Fwa = X[:, n0:n0 + H + 1], F
-        Fwb = Fwa.copy()
+        Fwb = F.copy()
         if n0 == 0:
             Fwb[:, H] = 0.0  # the constant history's derivative at t = 0
         try:
-            xs, fs = seg(Xw, Fwa, Fwb, plan.stage_times(n0, k * L), p)
+            xs, xw, fw = seg(Xw, F, Fwb, plan.stage_times(n0, k * L), p)
         except RuntimeError as exc:
             raise SimulationDivergedError(
                 f"simulation failed in t = [{n0 * h:.6g}, {(n0 + k * L) * h:.6g}] s: the {plan.method} step could "
                 f"not be completed ({str(exc).splitlines()[-1][:200]}); try a smaller settings.step") from None
-        xs, F = np.asarray(xs), np.asarray(fs)
-        _check(xs, n0 + 1, plan, settings)
-        X[:, H + n0 + 1:H + n0 + k * L + 1] = xs
+        xs, Xw, F = np.asarray(xs), np.asarray(xw), np.asarray(fw)
+        _check(xs, (n0 + every) * h, every * h, plan, settings)
+        _check(Xw, (n0 + k * L - H) * h, h, plan, settings)
+        S[:, 1 + n0 // every:1 + (n0 + k * L) // every] = xs
     run_seconds = time.perf_counter() - t0
-    times = np.arange(n_steps + 1) * h
-    cols = slice(H, H + n_steps + 1)
-    zgrid = [X[idx, H - m:H - m + n_steps + 1] for m, idx in plan.groups]
+    n_saved = n_steps // every + 1
+    times = np.arange(n_saved) * (every * h)
+    S = S[:, :n_saved]
+    zgrid = []
+    for m, idx in plan.groups:
+        lag = m // every  # save_every divides every delay in steps (checked by build_plan)
+        zgrid.append(np.hstack([np.repeat(x0[idx, None], min(lag, n_saved), axis=1), S[idx, :max(0, n_saved - lag)]]))
     wgrid = model.exogenous_values(times)
     names = network.graph.names
-    rows = [*X[:, cols], *(r for z in zgrid for r in z), *wgrid, *(np.full(n_steps + 1, v) for v in p)]
+    rows = [*S, *(r for z in zgrid for r in z), *wgrid, *(np.full(n_saved, v) for v in p)]
     both = plan.post_numpy(*rows)[:, 0, :]
     outs, coupling = both[:2 * len(names)], both[2 * len(names):]
     outputs = {k: outs[2 * i:2 * i + 2, :].T.copy() for i, k in enumerate(names)}
     info = dict(plan.info, run_seconds=run_seconds, steps=n_steps)
-    return Results(times=times, state=X[:, cols].T.copy(), labels=model.state_labels, nodes=tuple(names),
+    return Results(times=times, state=S.T.copy(), labels=model.state_labels, nodes=tuple(names),
                    outputs=outputs, coupling=coupling.T.copy(), level=settings.level, method=plan.method,
                    scenario=network.source, overrides=tuple(network.overrides), settings=settings.as_dict(),
                    info=info)
 
 
-def _check(block: np.ndarray, n_first: int, plan, settings: Settings) -> None:
-    """Stop with the time and node of the first non-finite or too large state component."""
+def _check(block: np.ndarray, t_first: float, dt: float, plan, settings: Settings) -> None:
+    """Stop with the time and node of the first non-finite or too large state component (columns dt apart)."""
     bad = ~np.isfinite(block) | (np.abs(np.nan_to_num(block, nan=np.inf)) > settings.divergence_limit)
     if not bad.any():
         return
@@ -133,6 +138,6 @@ def _check(block: np.ndarray, n_first: int, plan, settings: Settings) -> None:
     row = int(np.argmax(bad[:, col]))
     label = plan.model.state_labels[row]
     raise SimulationDivergedError(
-        f"simulation diverged at t = {(n_first + col) * plan.h:.6g} s in node {label.split('.')[0]} "
+        f"simulation diverged at t = {t_first + col * dt:.6g} s in node {label.split('.')[0]} "
         f"({label} = {block[row, col]:.6g}, beyond settings.divergence_limit = {settings.divergence_limit:g}); "
         f"method {plan.method}, step {plan.h:.6g} s")

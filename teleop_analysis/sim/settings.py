@@ -51,6 +51,10 @@ class Settings:
         Compile each segment of intervals to C with casadi's JIT (needs a C compiler; costs a compile).
     segment_steps : int
         About how many steps one casadi call advances (whole delay intervals, at least four).
+    save_every : int
+        Keep every `save_every`-th grid point in the results (>= 1; it must divide every delay in steps). The
+        run is the same; only fewer numbers are stored and moved, which is faster for long, fine runs. The
+        grid then ends at the first multiple of ``save_every`` steps at or after the horizon.
     """
 
     horizon: float = 10.0
@@ -64,7 +68,8 @@ class Settings:
     divergence_limit: float = 1e8
     progress: bool = False
     compile: bool = False
-    segment_steps: int = 2000
+    segment_steps: int = 10000
+    save_every: int = 1
 
     def __post_init__(self) -> None:
         if not (isinstance(self.horizon, (int, float)) and math.isfinite(self.horizon) and self.horizon > 0):
@@ -82,6 +87,8 @@ class Settings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"settings.{name} must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.save_every, int) and self.save_every >= 1):
+            raise ValueError(f"settings.save_every must be an integer >= 1, got {self.save_every!r}")
         if not (isinstance(self.segment_steps, int) and self.segment_steps >= 1):
             raise ValueError(f"settings.segment_steps must be an integer >= 1, got {self.segment_steps!r}")
         if not (isinstance(self.newton_max_iter, int) and self.newton_max_iter >= 1):
