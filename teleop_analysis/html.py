@@ -515,8 +515,13 @@ def _scenario_section(scenario: Path | str | None, outdir: Path) -> str:
 def _environment_section() -> str:
     rows = "".join(f"<tr><td>{html.escape(n)}</td><td><code>{html.escape(r)}</code></td><td>{html.escape(v)}</td></tr>"
                    for n, r, v in dependency_versions())
+    every = sorted({(d.metadata["Name"] or "?", d.version) for d in importlib.metadata.distributions()},
+                   key=lambda nv: nv[0].lower())
+    listing = ", ".join(f"{html.escape(n)} {html.escape(v)}" for n, v in every)
     return ("<p>Python and every dependency the project declares, as installed where this report was built.</p>"
-            f"<table><tr><th>package</th><th>requirement</th><th>installed</th></tr>{rows}</table>")
+            f"<table><tr><th>package</th><th>requirement</th><th>installed</th></tr>{rows}</table>"
+            f"<details><summary>Every installed distribution ({len(every)}), with the dependencies' own "
+            f"dependencies</summary><p>{listing}</p></details>")
 
 
 def _export_notebook(nb, title: str) -> str:
