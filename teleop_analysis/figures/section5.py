@@ -68,7 +68,9 @@ def figures(run: Section5Run | None = None, free: Section5Run | None = None) -> 
                    "Fig. 6: formation position (x_f, y_f) against the master's delayed position (x_m(t - T), "
                    "y_m(t - T)). The reader should see the two agree in free motion, the formation fall behind "
                    "while the potential holds it off the obstacle (the paper's window t = 40-50 s shaded), and "
-                   "catch up after it passes (the paper's t = 52 s dotted).",
+                   "catch up after it passes (the paper's t = 52 s dotted). Drawn are the outputs "
+                   "(controlled points, eq. (2)), which are what synchronises; the paper's subscript c suggests "
+                   "axle centres, d = 0.5 m behind them along each heading.",
                    lambda: draw_positions(get())),
         FigureSpec("section5_fig7_force",
                    "Fig. 7: force fed back to the master, K (q_f(t - T) - q_m(t)) per unit master gain K_m (m/s), "
