@@ -380,7 +380,7 @@ def _shell(title: str, body: str) -> str:
 
 
 def _first_number(tag: str) -> float:
-    m = re.search(r"\d+(\.\d+)?", tag)
+    m = re.match(r"\d+(\.\d+)?", tag)  # "32-text" -> 32; "property2-rest", "A-gamma" -> unnumbered
     return float(m.group()) if m else 1e9
 
 
@@ -429,7 +429,8 @@ def _claim_block(c: Claim, printed: dict) -> str:
     numbers = re.findall(r"\((\d+)\)", c.equation)
     lo_hi = re.fullmatch(r"\s*\((\d+)\)\s*-\s*\((\d+)\)\s*", c.equation)
     if lo_hi:
-        numbers = [str(n) for n in range(int(lo_hi.group(1)), int(lo_hi.group(2)) + 1)]
+        numbers = [f"{lo_hi.group(1)}-{lo_hi.group(2)}"] + [str(n) for n in range(int(lo_hi.group(1)),
+                                                                                int(lo_hi.group(2)) + 1)]
     shown = [printed[n] for n in numbers if n in printed]
     if shown:
         parts.append("<details><summary>As printed</summary>" +
