@@ -5,8 +5,13 @@ from __future__ import annotations
 import matplotlib
 import numpy as np
 import pytest
+from hypothesis import settings
 
 matplotlib.use("Agg")
+
+# Property sweeps are deterministic: the same examples on every run and machine (the output policy).
+settings.register_profile("teleop", derandomize=True, deadline=None, print_blob=True)
+settings.load_profile("teleop")
 
 
 @pytest.fixture(scope="session")

@@ -69,9 +69,14 @@ def test_idas_agrees_with_cvodes():
     assert e["max_error"] <= 100 * TOL * e["kappa"] * e["scale"]
 
 
+# Draws are rounded to 1e-9: hypothesis otherwise likes magnitudes such as 6e-154, for which cvodes stops
+# with CV_TOO_MUCH_WORK on a vector field of size 1e-307 (a solver edge case, not a closed-form question).
+_f = lambda lo, hi: st.floats(lo, hi).map(lambda v: round(v, 9))  # noqa: E731
+
+
 @settings(max_examples=25, deadline=None)
-@given(phi0=st.floats(-30.0, 30.0), d=st.floats(0.05, 2.0), sign=st.sampled_from([-1.0, 1.0]),
-       ex=st.floats(-3.0, 3.0), ey=st.floats(-3.0, 3.0), k=st.floats(0.2, 3.0))
+@given(phi0=_f(-30.0, 30.0), d=_f(0.05, 2.0), sign=st.sampled_from([-1.0, 1.0]),
+       ex=_f(-3.0, 3.0), ey=_f(-3.0, 3.0), k=_f(0.2, 3.0))
 def test_property_closed_form_is_the_solution(phi0, d, sign, ex, ey, k):
     d = sign * d
     state0 = (0.1, -0.3, phi0)

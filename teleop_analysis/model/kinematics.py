@@ -101,15 +101,19 @@ def kinematics_model() -> KinematicsModel:
     input_matrix = sp.Matrix([[sp.cos(phi), 0], [sp.sin(phi), 0], [0, 1]])
     rhs = input_matrix * inputs
     offset_point = sp.Matrix([x_c + d * sp.cos(phi), y_c + d * sp.sin(phi)])
-    jacobian = sp.simplify(offset_point.jacobian(state) * input_matrix)
-    jacobian_det = sp.simplify(jacobian.det())
-    jacobian_inv = sp.simplify(jacobian.inv())
+    # trigsimp/expand where full `simplify` would do the same work ~10x slower (the model is built once
+    # per process, and every notebook, figure and derivation waits for it)
+    jacobian = (offset_point.jacobian(state) * input_matrix).applyfunc(sp.trigsimp)
+    jacobian_det = sp.trigsimp(sp.expand(jacobian.det()))
+    jacobian_inv = jacobian.inv().applyfunc(lambda e: sp.trigsimp(sp.factor_terms(e)))
     setpoint = sp.Matrix([x_d, y_d])
     gains = sp.diag(k_x, k_y)
     control = gains * (setpoint - offset_point)
-    velocity_command = sp.simplify(jacobian_inv * control)
-    closed_loop_rhs = sp.simplify(input_matrix * velocity_command)
-    closed_loop_output = sp.simplify(offset_point.jacobian(state) * closed_loop_rhs)
+    # kept factored (not expanded): near the set point an expanded form would cancel large terms
+    velocity_command = jacobian_inv * control
+    closed_loop_rhs = input_matrix * velocity_command
+    closed_loop_output = (offset_point.jacobian(state) * closed_loop_rhs).applyfunc(
+        lambda e: sp.factor_terms(sp.trigsimp(sp.expand(e))))
     return KinematicsModel(
         state=state,
         inputs=inputs,
