@@ -92,7 +92,7 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END):
     plan = build_plan(model, settings)
     n_steps = int(round(horizon / h))
     n_int = -(-n_steps // plan.L)
-    k = max(1, min(n_int, max(4, settings.segment_steps // plan.L)))  # as simulate does
+    k = max(1, min(n_int, 32, max(4, settings.segment_steps // plan.L)))  # as simulate does
     plan.segment(k)
     if n_int % k:
         plan.segment(n_int % k)

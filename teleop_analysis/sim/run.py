@@ -85,7 +85,8 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     w0, dw0, _ = (v[:, 0] for v in _exogenous_derivatives(model, np.array([0.0])))
     F[:, H] = np.asarray(plan.initial_d(x0, w0, dw0, p)).ravel()
     _check(Xw[:, H:], 0.0, h, plan, settings)
-    K = max(1, min(n_int, max(4, settings.segment_steps // L)))  # >= 4 intervals: the window is a small part
+    # 4 to 32 intervals per call: the window stays a small part, the nested graph (and its C code) small.
+    K = max(1, min(n_int, 32, max(4, settings.segment_steps // L)))
     bounds = list(range(0, n_int, K))
     iterator = bounds
     if settings.progress:

@@ -50,7 +50,7 @@ class Settings:
     compile : bool
         Compile each segment of intervals to C with casadi's JIT (needs a C compiler; costs a compile).
     segment_steps : int
-        About how many steps one casadi call advances (whole delay intervals, at least four).
+        About how many steps one casadi call advances (whole delay intervals, 4 to 32 of them).
     save_every : int
         Keep every `save_every`-th grid point in the results (>= 1; it must divide every delay in steps). The
         run is the same; only fewer numbers are stored and moved, which is faster for long, fine runs. The
