@@ -75,6 +75,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         0 on success, 2 on a user error (the message, one line, goes to standard error).
     """
+    import matplotlib
+
+    matplotlib.use("Agg")  # the command line draws files only: headless, whatever the environment says
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

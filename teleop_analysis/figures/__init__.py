@@ -15,10 +15,10 @@ from pathlib import Path
 from typing import Callable
 
 import matplotlib
+import matplotlib.pyplot as plt
 
-matplotlib.use("Agg")  # headless and deterministic; notebooks switch to inline themselves
-
-import matplotlib.pyplot as plt  # noqa: E402
+# No backend is forced here: in Jupyter the inline backend shows the figures; the command line selects
+# the headless Agg backend itself (`teleop_analysis.cli.main`).
 
 __all__ = ["FigureSpec", "COLUMN_WIDTH", "report_figures", "save_figure", "style"]
 
