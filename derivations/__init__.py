@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+from functools import lru_cache
 from typing import Iterable
 
 from teleop_analysis.claims import Ledger
@@ -51,9 +52,15 @@ def collect(ids: Iterable[str] | None = None, progress=None) -> Ledger:
     ledger = Ledger()
     for mod in modules():
         start = time.perf_counter()
-        results = mod.claims()
+        results = _claims_of(mod.__name__)
         for claim in results:
             ledger.add(claim)
         if progress is not None:
             progress(mod.__name__.split(".")[-1], len(results), time.perf_counter() - start)
     return ledger.select(ids) if ids is not None else ledger
+
+
+@lru_cache(maxsize=None)
+def _claims_of(module_name: str) -> tuple:
+    """The claims of one derivation module, computed once per process (they are deterministic)."""
+    return tuple(importlib.import_module(module_name).claims())
