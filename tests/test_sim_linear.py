@@ -240,3 +240,15 @@ def test_save_every_keeps_the_same_points(level):
 
 
 START_NL = {"m": (0.5, -0.5), "r1": (3.0, -3.0), "r2": (-3.0, -3.0)}
+
+
+def test_expo_refuses_gain_sweeps_and_sensitivities():
+    net = _net(1)
+    settings = Settings(horizon=1.0, step=0.05, method="expo")
+    base = np.array(network_model(net, "linear").parameter_values)
+    with pytest.raises(ValueError, match="method 'expo' fixes the gains"):
+        sweep(net, settings, parameters=[base, 2 * base])
+    with pytest.raises(ValueError, match="'expo' fixes the gains at build time"):
+        sensitivity(net, settings)
+    out = sweep(net, settings, initial_states=[net.initial_outputs().ravel()] * 2, stride=4)
+    np.testing.assert_allclose(out.states[1], simulate(net, settings).state[::4], rtol=0, atol=1e-13)

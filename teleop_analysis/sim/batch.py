@@ -162,6 +162,8 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
                          f"same n_points; got {P.shape} and {X0.shape}")
     if not (np.all(np.isfinite(P)) and np.all(np.isfinite(X0))):
         raise ValueError("parameters and initial_states must be finite")
+    if plan.method == "expo" and not np.all(P == np.asarray(model.parameter_values, dtype=float)):
+        raise ValueError("parameters: method 'expo' fixes the gains at build time; sweep gains with rk4 or gauss2")
     run = horizon_function(plan, stride)
     chunk = max(1, min(int(chunk), n))
     batched = run.map(chunk, "thread", int(threads))
@@ -267,6 +269,9 @@ def sensitivity(network: Network, settings: Settings, parameters=None, initial_s
     """
     model = network_model(network, settings.level)
     plan = build_plan(model, settings)
+    if plan.method == "expo":
+        raise ValueError("settings.method: 'expo' fixes the gains at build time, so it has no derivative with "
+                         "respect to them; use rk4 or gauss2 for sensitivities")
     run = horizon_function(plan, stride=10**9)
     x0 = ca.MX.sym("x0", plan.n_x)
     p = ca.MX.sym("p", len(model.parameters))
