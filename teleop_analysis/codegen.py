@@ -148,23 +148,23 @@ def numpy_function(args: Sequence[sp.Symbol], expr: sp.Expr | sp.MatrixBase) -> 
     free = sorted(str(s) for s in sp.sympify(expr).free_symbols if s not in set(args))
     if free:
         raise ValueError(f"numpy_function: the expression uses {', '.join(free)}, which args does not list")
-    f = sp.lambdify(list(args), expr, modules="numpy", cse=True)
-    if isinstance(expr, sp.MatrixBase):
-        shape = expr.shape
+    if not isinstance(expr, sp.MatrixBase):
+        return sp.lambdify(list(args), expr, modules="numpy", cse=True)
+    # a matrix is lambdified entry by entry (as one flat list, sharing subexpressions), so entries that
+    # are constants and entries that are arrays broadcast together instead of making a ragged array
+    shape = expr.shape
+    flat = sp.lambdify(list(args), list(expr), modules="numpy", cse=True)
 
-        def matrix_function(*values):
-            arrays = [np.asarray(v, dtype=float) for v in values]
-            bshape = np.broadcast_shapes(*(a.shape for a in arrays)) if arrays else ()
-            raw = f(*arrays)
-            out = np.empty(shape + bshape)
-            for i in range(shape[0]):
-                for j in range(shape[1]):
-                    out[i, j] = np.broadcast_to(raw[i][j], bshape)
-            return out
+    def matrix_function(*values):
+        arrays = [np.asarray(v, dtype=float) for v in values]
+        bshape = np.broadcast_shapes(*(a.shape for a in arrays)) if arrays else ()
+        out = np.empty(shape + bshape)
+        for index, entry in enumerate(flat(*arrays)):
+            out[divmod(index, shape[1])] = np.broadcast_to(entry, bshape)
+        return out
 
-        matrix_function.__doc__ = f"numpy callable of a {shape} sympy matrix in {', '.join(map(str, args))}"
-        return matrix_function
-    return f
+    matrix_function.__doc__ = f"numpy callable of a {shape} sympy matrix in {', '.join(map(str, args))}"
+    return matrix_function
 
 
 def _tr(e: sp.Basic, symbols, cache):

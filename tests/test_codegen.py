@@ -97,3 +97,14 @@ def test_unused_symbols_are_kept_out_of_gains():
     # the generated functions take (d, k_x, k_y, x_d, y_d) in the documented order
     assert kinematics_model().parameters == (d, k_x, k_y, x_d, y_d)
     assert {x_c, y_c, phi} == set(kinematics_model().state)
+
+
+def test_numpy_matrix_mixing_constants_and_arrays(rng):
+    f = numpy_function([X, Y], sp.Matrix([[X, 1], [0, Y**2]]))
+    xs = rng.uniform(-2, 2, 4)
+    out = f(xs, 1.5)
+    assert out.shape == (2, 2, 4)
+    np.testing.assert_array_equal(out[0, 1], np.ones(4))  # the constant entry, broadcast
+    np.testing.assert_array_equal(out[1, 0], np.zeros(4))
+    np.testing.assert_allclose(out[1, 1], 2.25, rtol=0, atol=0)  # 1.5**2 is exact in binary
+    np.testing.assert_array_equal(out[0, 0], xs)
