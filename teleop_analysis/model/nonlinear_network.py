@@ -91,8 +91,30 @@ class DelayedNetworkModel:
         """Every state symbol, flat, in graph order."""
         return [s for name in self.network.graph.names for s in self.node_states[name]]
 
+    @property
+    def has_history(self) -> bool:
+        """True if the network gives a history function (`teleop_analysis.network.History`), not a constant."""
+        return not isinstance(self.network.history, str)
+
+    def history_values(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """The state and its time derivative for times `t` <= 0 (s): two arrays of shape (n_x, n_t).
+
+        The constant history (the nodes' initial state, zero derivative), or the network's `History`
+        evaluated on `state_labels`; components it does not name stay at the nodes' initial values.
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        base = self._nodes_state()
+        if not self.has_history:
+            return np.repeat(base[:, None], len(t), axis=1), np.zeros((len(base), len(t)))
+        return self.network.history.evaluate(self.state_labels, base, t)
+
     def initial_state(self) -> np.ndarray:
-        """The state at ``t = 0`` (and, for a constant history, for every ``t <= 0``) from the network."""
+        """The state at ``t = 0``: the nodes' initial state, or a given history's value at 0."""
+        if self.has_history:
+            return self.history_values(np.array([0.0]))[0][:, 0]
+        return self._nodes_state()
+
+    def _nodes_state(self) -> np.ndarray:
         out = []
         q0 = self.network.initial_outputs()
         for i, n in enumerate(self.network.nodes):

@@ -48,6 +48,9 @@ def horizon_function(plan: Plan, stride: int = 1) -> ca.Function:
     if not (isinstance(stride, int) and stride >= 1):
         raise ValueError(f"stride must be an integer >= 1, got {stride!r}")
     model = plan.model
+    if model.has_history:
+        raise ValueError("network.history: sweeps and sensitivities take the history constant at x0; this network "
+                         "gives a history function, so use simulate for it")
     h, L, H, n_x = plan.h, plan.L, plan.history_columns, plan.n_x
     n_steps = int(np.ceil(plan.settings.horizon / h - 1e-9))
     n_int = -(-n_steps // L)

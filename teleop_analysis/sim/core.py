@@ -10,7 +10,8 @@ chains the intervals.
 Delayed values between grid points (RK4's half steps, the Gauss nodes) come from the cubic Hermite
 interpolant of the stored values and derivatives, accurate to O(h^4), so the measured order is 4. Each step
 also returns the derivative at its end point (first-same-as-last for RK4), which is what the interpolant
-needs. The history for ``t <= 0`` is constant, with zero derivative.
+needs. The history for ``t <= 0`` is constant (zero derivative) or a given function
+(`teleop_analysis.network.History`, with its derivative): it fills the first window of stored columns.
 """
 
 from __future__ import annotations
@@ -151,12 +152,14 @@ class Plan:
         """Rows of the stored derivatives ``D`` holding state components `idx` (every level)."""
         return [int(i) + lev * self.n_x for lev in range(self.levels) for i in idx]
 
-    def initial_d(self, x0, w0, dw0, p):
-        """The stored derivatives at ``t = 0`` from the solution's side (the history's are zero).
+    def initial_d(self, x0, w0, dw0, p, z0=None):
+        """The stored derivatives at ``t = 0`` from the solution's side.
 
-        Works on numbers and on casadi MX. ``w0``, ``dw0``: exogenous inputs and their derivative at 0.
+        Works on numbers and on casadi MX. ``w0``, ``dw0``: exogenous inputs and their derivative at 0;
+        ``z0``: the delayed values at 0 per group (default: the constant history ``x0``).
         """
-        z0 = [x0[idx.tolist()] for _, idx in self.groups]
+        if z0 is None:
+            z0 = [x0[idx.tolist()] for _, idx in self.groups]
         f0 = self.f(x0, *z0, w0, p)
         if self.levels == 1:
             return f0

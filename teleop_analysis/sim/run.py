@@ -32,7 +32,7 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
         network's gains.
     initial_state : sequence of float, optional
         The state at ``t = 0`` (and the constant history), in the model's state order; default from the
-        network's nodes.
+        network's nodes (or its given `History` at 0). Not allowed with a given history.
 
     Returns
     -------
@@ -71,6 +71,9 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
                          f"({', '.join(map(str, model.parameters))}), got shape {p.shape}")
     if plan.method == "expo" and not np.array_equal(p, np.array(model.parameter_values, dtype=float)):
         raise ValueError("parameters: method 'expo' fixes the gains at build time; use rk4 or gauss2 to vary them")
+    if initial_state is not None and model.has_history:
+        raise ValueError("initial_state: the network gives a history function, whose value at t = 0 is the "
+                         "initial state; change network.history instead")
     x0 = model.initial_state() if initial_state is None else np.asarray(initial_state, dtype=float)
     if x0.shape != (plan.n_x,) or not np.all(np.isfinite(x0)):
         raise ValueError(f"initial_state must be {plan.n_x} finite numbers ({', '.join(model.state_labels)})")
@@ -80,10 +83,14 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     n_int = -(-n_steps // L)
     S = np.empty((plan.n_x, n_int * L // every + 1))  # the saved grid points, every `every` steps
     S[:, 0] = x0
-    Xw = np.repeat(x0[:, None], H + 1, axis=1)  # the current window of H + 1 states
-    F = np.zeros((plan.levels * plan.n_x, H + 1))  # and of their derivatives
+    # The current window of H + 1 states and of their derivatives: the history on [-H h, 0].
+    Xw, F = model.history_values(np.arange(-H, 1) * h) if model.has_history else \
+        (np.repeat(x0[:, None], H + 1, axis=1), np.zeros((plan.n_x, H + 1)))
+    dhist0 = F[:, H].copy()  # the history's derivative at t = 0 (from the left)
+    Xw[:, H] = x0
     w0, dw0, _ = (v[:, 0] for v in _exogenous_derivatives(model, np.array([0.0])))
-    F[:, H] = np.asarray(plan.initial_d(x0, w0, dw0, p)).ravel()
+    z0 = [Xw[idx, H - m] for m, idx in plan.groups]  # the delayed values at t = 0, from the history
+    F[:, H] = np.asarray(plan.initial_d(x0, w0, dw0, p, z0)).ravel()
     _check(Xw[:, H:], 0.0, h, plan, settings)
     # 4 to 32 intervals per call: the window stays a small part, the nested graph (and its C code) small.
     K = max(1, min(n_int, 32, max(4, settings.segment_steps // L)))
@@ -97,8 +104,8 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
         n0 = i * L
         seg = plan.segment(k)
         Fwb = F.copy()
-        if n0 == 0:
-            Fwb[:, H] = 0.0  # the constant history's derivative at t = 0
+        if n0 <= H:  # the window holds t = 0 (column H - n0): seen from the history side, its derivative
+            Fwb[:, H - n0] = dhist0
         try:
             xs, xw, fw = seg(Xw, F, Fwb, plan.stage_times(n0, k * L), p)
         except RuntimeError as exc:
@@ -116,7 +123,8 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     zgrid = []
     for m, idx in plan.groups:
         lag = m // every  # save_every divides every delay in steps (checked by build_plan)
-        zgrid.append(np.hstack([np.repeat(x0[idx, None], min(lag, n_saved), axis=1), S[idx, :max(0, n_saved - lag)]]))
+        early = model.history_values((np.arange(min(lag, n_saved)) * every - m) * h)[0][idx]
+        zgrid.append(np.hstack([early, S[idx, :max(0, n_saved - lag)]]))
     wgrid = model.exogenous_values(times)
     names = network.graph.names
     rows = [*S, *(r for z in zgrid for r in z), *wgrid, *(np.full(n_saved, v) for v in p)]

@@ -1,0 +1,121 @@
+"""A given history for t <= 0 (issue 4): against the exact method of steps on the first interval, by sympy."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from teleop_analysis.graph import paper_graph
+from teleop_analysis.network import History, Network, NetworkError, network_from_text
+from teleop_analysis.sim import Settings, simulate, sweep
+
+K, T = sp.Integer(10), sp.Rational(1, 2)
+_t, _s = sp.symbols("t s", real=True)
+# A polynomial, an exponential and a quadratic history of the x coordinates of m - f - r1 (y stays 0).
+HIST = {"m": 1 + _t, "f": -2 * sp.exp(2 * _t), "r1": 3 + _t ** 2}
+
+
+def _exact_first_interval():
+    """x(t) on [0, T] of m - f - r1, written from (25)-(27) directly (not from the package).
+
+    On [0, T] every delayed value is the history: x_i' = -a_i x_i + sum_j K phi_j(t - T), x_i(0) = phi_i(0),
+    solved by the variation-of-constants integral (closed form for these histories).
+    """
+    a = {"m": 2 * K, "f": 2 * K, "r1": K}  # K + anchor K; two neighbours; one neighbour
+    nbrs = {"m": ["f"], "f": ["m", "r1"], "r1": ["f"]}
+    out = {}
+    for i in a:
+        g = sum(K * HIST[j].subs(_t, _s - T) for j in nbrs[i])
+        x = sp.exp(-a[i] * _t) * HIST[i].subs(_t, 0) + sp.integrate(sp.exp(-a[i] * (_t - _s)) * g, (_s, 0, _t))
+        out[i] = sp.lambdify(_t, x, "numpy")
+    return out
+
+
+def _net(history):
+    return Network.from_graph(paper_graph(1), {k: (0.0, 0.0) for k in HIST}, history=history)
+
+
+EXPRS = History.from_expressions({f"{k}.x": str(e) for k, e in HIST.items()})
+
+
+@pytest.mark.parametrize("method", ["rk4", "expo"])
+def test_given_history_matches_exact_first_interval_at_order_four(method):
+    exact = _exact_first_interval()
+    net = _net(EXPRS)
+    errors = []
+    for h in (0.025, 0.0125, 0.00625, 0.003125):
+        res = simulate(net, Settings(horizon=0.5, step=h, method=method))
+        errors.append(max(np.abs(res.outputs[k][:, 0] - exact[k](res.times)).max() for k in HIST))
+        assert np.all(res.outputs["r1"][:, 1] == 0.0)  # y: constant zero history, zero forever
+    # Both methods are of order 4 (Hermite delayed values from the history's exact derivative): the error is
+    # C h^4, so each halving divides it by about 16 (orders 3.7-4.5), and it is far above round-off (1e-13).
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert errors[-1] > 1e-12, errors
+    assert np.all((orders > 3.7) & (orders < 4.5)), f"errors {errors}, orders {orders}"
+    # The bound: at h = T/160 the stiffest rate 2K = 20 1/s gives (2K h)^4 = 1.5e-5 relative; sizes are ~3.
+    assert errors[-1] < 3 * 1.5e-5, errors
+
+
+def test_function_form_equals_expression_form():
+    fns = {f"{k}.x": sp.lambdify(_t, e, "numpy") for k, e in HIST.items()}
+    ders = {f"{k}.x": sp.lambdify(_t, sp.diff(e, _t), "numpy") for k, e in HIST.items()}
+    settings = Settings(horizon=1.0, step=0.01, method="rk4")
+    ref = simulate(_net(EXPRS), settings)
+    exact_d = simulate(_net(History(function=lambda t: {k: f(t) for k, f in fns.items()},
+                                    derivative=lambda t: {k: f(t) + 0 * t for k, f in ders.items()})), settings)
+    numeric_d = simulate(_net(History(function=lambda t: {k: f(t) for k, f in fns.items()})), settings)
+    # Same derivatives up to round-off: same run to round-off (1e-14 relative on values of size 3).
+    assert np.abs(exact_d.state - ref.state).max() < 1e-12
+    # Five-point backward differences (step 1e-3 s) err by ~1e-12 in the slope, times h/8 in the values.
+    assert np.abs(numeric_d.state - ref.state).max() < 1e-11
+
+
+def test_history_from_toml_and_its_errors():
+    text = """
+[defaults]
+gain = 10.0
+delay = 0.5
+[[nodes]]
+name = "m"
+kind = "master"
+[[nodes]]
+name = "f"
+kind = "formation"
+[[nodes]]
+name = "r1"
+kind = "robot"
+x = -1.0
+[history.m]
+x = "1 + t"
+[history.f]
+x = "-2*exp(2*t)"
+[history.r1]
+x = "3 + t**2"
+"""
+    net = network_from_text(text)
+    assert isinstance(net.history, History) and set(net.history.labels) == {"m.x", "f.x", "r1.x"}
+    res = simulate(net, Settings(horizon=0.5, step=0.025, method="rk4"))
+    ref = simulate(_net(EXPRS), Settings(horizon=0.5, step=0.025, method="rk4"))
+    assert np.array_equal(res.state, ref.state)
+    assert res.state[0, 0] == 1.0  # the state at t = 0 is the history's value there
+    with pytest.raises(NetworkError, match=r"history\.r9: unknown node"):
+        network_from_text(text + '[history.r9]\nx = "t"\n')
+    with pytest.raises(NetworkError, match=r"history\.r1\.x: the only symbol allowed is t"):
+        network_from_text(text, ["history.r1.x=3 + s"])
+    with pytest.raises(NetworkError, match=r"history\.r1\.z: unknown component"):
+        network_from_text(text, ["history.r1.z=t"])
+    with pytest.raises(NetworkError, match=r"history\.m\.x must be finite and real at t = 0"):
+        network_from_text(text, ["history.m.x=1/t"])
+    with pytest.raises(NetworkError, match=r"history\.m\.phi: not a state component"):
+        simulate(network_from_text(text, ["history.m.phi=t"]), Settings(horizon=0.5, step=0.025))
+    with pytest.raises(NetworkError, match="history must be 'constant' or a History"):
+        network_from_text(text, ["history=ramp"])
+
+
+def test_given_history_errors():
+    net = _net(History(function=lambda t: {"r1.x": np.where(t < -0.25, np.nan, 1.0)}))
+    with pytest.raises(NetworkError, match=r"history\.r1\.x: value at t = -0\.5 s is not finite"):
+        simulate(net, Settings(horizon=0.5, step=0.025, method="rk4"))
+    with pytest.raises(ValueError, match="initial_state: the network gives a history function"):
+        simulate(_net(EXPRS), Settings(horizon=0.5, step=0.025), initial_state=np.zeros(6))
+    with pytest.raises(ValueError, match="network.history: sweeps and sensitivities"):
+        sweep(_net(EXPRS), Settings(horizon=0.5, step=0.025, method="rk4"), initial_states=np.zeros((2, 6)))
