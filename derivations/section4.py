@@ -366,7 +366,9 @@ def _property3_claim() -> Claim:
     b_robot[2] = w  # the same constraint on robot 1 instead: it propagates through the formation to the master
     q_rob = sp.simplify(-total.inv() * b_robot)
     coupling_robot = sp.simplify(kk * (q_rob[1] - q_rob[0]))
-    ok = ratio == kk and sp.simplify(coupling) != 0 and sp.simplify(coupling_robot - w) == 0
+    ok_sym = ratio == kk and sp.simplify(coupling) != 0 and sp.simplify(coupling_robot - w) == 0
+    sim = _constrained_run()
+    ok = ok_sym and sim["ok"]
     return Claim(
         id="property3",
         equation="Sec. IV-A, property 3",
@@ -382,8 +384,131 @@ def _property3_claim() -> Claim:
                  f"propagated to the formation'), q_r1 = {sp.sstr(q_rob[2])}, q_f = {sp.sstr(q_rob[1])}, q_m = "
                  f"{sp.sstr(q_rob[0])}, and the master's coupling is again {sp.sstr(coupling_robot)}: the whole "
                  "constraint reaches the master. The master's force law (32) that renders it is checked with "
-                 "(21)-(24).",
+                 "(21)-(24). " + sim["evidence"],
     )
+
+
+_P3_RAMP, _P3_HOLD, _P3_STEP = 5.0, 80.0, 0.02  # s: ramp and hold of each plateau, simulation step
+_P3_DEPTHS = (5.0, 3.5, 2.0)  # m: distance of the operator's reference from the obstacle's centre, per plateau
+_P3_OBSTACLE = (0.0, -8.0)  # m: Sec. V's fixed obstacle (the only one kept)
+
+
+def _p3_operator():
+    """The operator's staircase along the -y axis towards the obstacle: (times, y) and each plateau's end time."""
+    times, ys, ends, t = [0.0], [0.0], [], 0.0
+    for depth in _P3_DEPTHS:
+        if t > 0:
+            times.append(t)
+            ys.append(ys[-1])
+        t += _P3_RAMP
+        times.append(t)
+        ys.append(_P3_OBSTACLE[1] + depth)
+        t += _P3_HOLD
+        ends.append(t)
+    return times, ys, ends
+
+
+def _p3_overrides(free: bool) -> list[str]:
+    times, ys, ends = _p3_operator()
+    ov = [f"simulation.horizon={ends[-1]}", f"simulation.step={_P3_STEP}",
+          f'obstacles=[{{name="fixed", x={_P3_OBSTACLE[0]}, y={_P3_OBSTACLE[1]}}}]',
+          f"operator.times={times}", f"operator.x={[0.0] * len(times)}", f"operator.y={ys}"]
+    return ov + (["potential.enabled=false"] if free else [])
+
+
+def _p3_equilibrium(depth: float, gain: float, anchor: float, R: float, r: float) -> tuple[float, float]:
+    """Predicted rest of the formation held off the obstacle: (distance eta to its centre, m; coupling, m/s).
+
+    At rest (all derivatives and delays drop out) (25) gives q_m = (K q_f + K_o q_h) / (K + K_o), the robots'
+    pulls on the formation cancel (each robot-robot repulsion is antisymmetric), and (20) balances the master's
+    pull against the repulsion: K K_o / (K + K_o) (eta - depth) = |grad U|(eta) of (19) on the obstacle's axis.
+    The coupling K (q_f - q_m) then equals the repulsion |grad U|(eta).
+    """
+    from scipy.optimize import brentq
+
+    from teleop_analysis.model.potential import gradient_cap
+
+    stiff = gain * anchor / (gain + anchor)
+    eta = brentq(lambda e: gradient_cap(R, r, e) - stiff * (e - depth), max(depth, r) + 1e-9, R - 1e-9, xtol=1e-14)
+    return eta, gradient_cap(R, r, eta)
+
+
+def _p3_slowest_root(eta: float, gain: float, tau: float, R: float, r: float) -> tuple[float, float]:
+    """Rightmost roots (1/s) of Fig. 4 (N = 3) linearised at the rest point, radial (y) and tangential (x).
+
+    The repulsion -grad U adds d(-grad U_y)/dy = g'(eta) (radial, stabilising) or g(eta)/eta (tangential,
+    destabilising) to the formation's diagonal, g = |grad U| of (19); the rest of (25)-(27) is unchanged.
+    """
+    from teleop_analysis.model.potential import gradient_cap
+
+    a0, delayed = paper_graph(3, gain, tau).linear_matrices()
+    i = paper_graph(3).index("f")
+    h = 1e-6 * eta
+    slopes = ((gradient_cap(R, r, eta + h) - gradient_cap(R, r, eta - h)) / (2 * h), gradient_cap(R, r, eta) / eta)
+    out = []
+    for k in slopes:
+        a = a0.copy()
+        a[i, i] += k
+        out.append(rightmost_roots(DelaySystem(a, tuple(delayed)), n_roots=1).abscissa)
+    return out[0], out[1]
+
+
+@lru_cache(maxsize=1)
+def _constrained_run() -> dict:
+    """Property 3 by simulation: the Sec. V network pushed by the operator against the fixed obstacle."""
+    from teleop_analysis.model.potential import obstacle_gradient, saturation_radius
+    from teleop_analysis.section5 import run_scenario
+
+    run, free = run_scenario(None, _p3_overrides(False)), run_scenario(None, _p3_overrides(True))
+    net = run.network
+    pot = net.potential
+    gain = net.graph.neighbours("m")[0][1]
+    tau = run.delay("m", "f")
+    anchor = net.graph.anchors["m"]
+    _, _, ends = _p3_operator()
+    t, c = run.times, run.force
+    qm, qf = run.output("m"), run.output("f")
+    rows, errors, forces, worst, ok = [], [], [], 0.0, True
+    eta_s = saturation_radius(pot.R, pot.r, pot.cap)
+    slow = []
+    for depth, t_end in zip(_P3_DEPTHS, ends):
+        i = int(np.searchsorted(t, t_end - 1e-9))
+        eta, c_pred = _p3_equilibrium(depth, gain, anchor, pot.R, pot.r)
+        slow.append(max(_p3_slowest_root(eta, gain, tau, pot.R, pot.r)))
+        err = qf[i] - qm[i]  # the undelayed master-formation position error
+        rep = -obstacle_gradient(qf[i], _P3_OBSTACLE, pot.R, pot.r, pot.cap)
+        ratio = float(np.linalg.norm(c[i]) / np.linalg.norm(err))
+        dev = float(np.linalg.norm(c[i] - gain * err) / np.linalg.norm(c[i]))
+        dev_pred = abs(float(np.linalg.norm(c[i])) - c_pred) / c_pred
+        dev_rep = float(np.linalg.norm(c[i] - rep) / np.linalg.norm(rep))
+        c_free = float(np.linalg.norm(free.force[i]))
+        worst = max(worst, dev, dev_pred, dev_rep, c_free / c_pred)
+        ok &= eta > eta_s  # the cap does not bind: the printed gradient (19) holds at the rest point
+        errors.append(float(np.linalg.norm(err)))
+        forces.append(float(np.linalg.norm(c[i])))
+        rows.append(f"reference {depth:g} m from the obstacle: |q_f - q_m| = {errors[-1]:.6g} m, |coupling| = "
+                    f"{forces[-1]:.6g} m/s (predicted {c_pred:.6g} at eta = {eta:.6g} m), ratio {ratio:.6g} 1/s, "
+                    f"|c - K (q_f - q_m)|/|c| = {dev:.1e}, |c + grad U(q_f)|/|grad U| = {dev_rep:.1e}, free-motion "
+                    f"|coupling| {c_free:.1e} m/s")
+    slope = float(np.polyfit(errors, forces, 1)[0])
+    # 1e-2: what is left of the transient after each 80 s hold decays at the slowest root of the network
+    # linearised at that rest point (spectrum): e^{alpha L} <= e^{-0.059 * 80} = 9e-3 at the deepest plateau
+    tol = 1e-2
+    decay = max(float(np.exp(a * _P3_HOLD)) for a in slow)
+    ok &= worst < tol and abs(slope - gain) / gain < tol
+    evidence = (
+        f"Simulated constrained motion (nonlinear Sec. V network: unicycles, robot-robot potential, K = {gain:g} "
+        f"1/s, T = {tau:g} s, RK4 h = {_P3_STEP} s, only the obstacle at {_P3_OBSTACLE} m): the operator walks the "
+        f"master's reference down the -y axis towards the obstacle in {len(_P3_DEPTHS)} steps ({_P3_RAMP:g} s ramp, "
+        f"{_P3_HOLD:g} s hold each) and the obstacle's repulsion holds the formation back. At each hold's end: "
+        + "; ".join(rows)
+        + f". Coupling against position error over the three rests: slope {slope:.6g} 1/s (K = {gain:g}). "
+          f"Tolerance {tol:g} relative: the slowest roots of Fig. 4 linearised at the rest points are "
+          f"{', '.join(f'{a:.3g}' for a in slow)} 1/s, so at most e^(alpha L) = {decay:.1e} of a transient is left "
+          f"after L = {_P3_HOLD:g} s; largest deviation measured {worst:.1e}. While the formation moves the coupling "
+          "is K times the error to the formation's delayed position; against the current position it differs by "
+          "K (q_f(t - T) - q_f(t)), about K T |q_f'|.")
+    return {"ok": bool(ok), "evidence": evidence, "slope": slope, "worst": worst, "slowest": slow}
 
 
 def _speed_claim() -> Claim:

@@ -46,3 +46,29 @@ def test_speed_ceiling_bounds_the_rate_and_is_approached(n):
     assert np.all(np.diff(rates) > 0), "rate must grow with K"
     assert np.all(rates < speed_limit(n) / tau)
     assert rates[-1] > 0.995 * speed_limit(n) / tau
+
+
+def test_constrained_master_feels_the_obstacle_through_k_times_the_position_error():
+    """Property 3 by simulation at another gain (K = 4 1/s): the operator holds the master's reference 3 m from
+    the fixed obstacle of Sec. V; the repulsion holds the formation back, and at rest the coupling fed back to the
+    master is K (q_f - q_m) and equals the repulsion, predicted by hand from (19) and the rest of (20), (25)."""
+    from scipy.optimize import brentq
+
+    from teleop_analysis.section5 import run_scenario
+
+    K, depth, hold = 4.0, 3.0, 60.0
+    run = run_scenario(None, [f"defaults.gain={K}", f"simulation.horizon={5.0 + hold}", "simulation.step=0.05",
+                              'obstacles=[{name="fixed", x=0.0, y=-8.0}]', "operator.times=[0.0, 5.0]",
+                              "operator.x=[0.0, 0.0]", f"operator.y=[0.0, {-8.0 + depth}]"])
+    R, r = 6.5, 2.5
+    g = lambda e: 4 * (R**2 - r**2) * (R**2 - e**2) * e / (e**2 - r**2) ** 3  # |(19)| on the obstacle's axis
+    # at rest q_m = (q_f + q_h) / 2 (link and anchor both K), so the master pulls the formation with K/2
+    eta = brentq(lambda e: g(e) - K / 2 * (e - depth), depth, R - 1e-9)
+    c = run.force[-1]
+    err = run.output("f")[-1] - run.output("m")[-1]
+    # 2e-2: the slowest root of Fig. 4 (K = 4 1/s, T = 0.5 s) linearised at this rest point (tangential
+    # direction, repulsion g/eta on the formation's diagonal) is -0.067 1/s: e^{-0.067 * 60} = 1.8e-2 is left
+    assert np.linalg.norm(c) / np.linalg.norm(err) == pytest.approx(K, rel=2e-2)
+    assert np.linalg.norm(c) == pytest.approx(g(eta), rel=2e-2)
+    assert np.linalg.norm(run.output("f")[-1] - np.array([0.0, -8.0])) == pytest.approx(eta, rel=2e-2)
+    assert eta > 3.4, "rest outside the saturation radius: the cap of the safe gradient does not bind"
