@@ -17,7 +17,7 @@ import numpy as np
 
 from ..model.nonlinear_network import network_model
 from ..network import Network
-from .core import Plan, _cols, _exogenous_derivatives, build_plan
+from .core import Plan, _cols, _exogenous_derivatives, _rows, build_plan
 from .settings import Settings
 
 __all__ = ["horizon_function", "sweep", "SweepResults", "sensitivity", "Sensitivity", "sync_error"]
@@ -71,10 +71,9 @@ def horizon_function(plan: Plan, stride: int = 1) -> ca.Function:
             k0 = m - 1 - n0
             if 0 <= k0 < L:  # t = 0 seen from the history side: the history's derivative, zero
                 fb = ca.horzcat(fb[:, :k0], ca.MX.zeros(fb.shape[0], 1), fb[:, k0 + 1:])
-            sel, dsel = idx.tolist(), plan.d_rows(idx)
-            rows.extend((xa[sel, :], fa[dsel, :], xb[sel, :], fb[dsel, :]))
-        hist = ca.vertcat(*rows) if rows else ca.DM.zeros(0, L)
-        xs, fs = plan.interval(xcols[-1][:, -1], fcols[-1][:, -1], hist, plan.stage_times(n0, L), p)
+            rows.append([_rows(blk, r) for blk, r in zip((xa, fa, xb, fb), (idx, plan.d_rows(idx)) * 2)])
+        hist = [ca.vertcat(*(r[k] for r in rows)) if rows else ca.DM.zeros(0, L) for k in range(4)]
+        xs, fs = plan.interval(xcols[-1][:, -1], fcols[-1][:, -1], *hist, plan.stage_times(n0, L), p)
         starts.append(starts[-1] + xcols[-1].shape[1])
         xcols.append(xs)
         fcols.append(fs)

@@ -181,19 +181,19 @@ class Plan:
         n_x, L, H = self.n_x, self.L, self.history_columns
         Xw = ca.MX.sym("Xw", n_x, H + 1)
         Fwa, Fwb = (ca.MX.sym(n, self.levels * n_x, H + 1) for n in ("Fwa", "Fwb"))
-        W = ca.MX.sym("W", self.interval.size1_in(3), K * L)
-        p = ca.MX.sym("p", self.interval.size1_in(4))
+        W = ca.MX.sym("W", self.interval.size1_in(6), K * L)
+        p = ca.MX.sym("p", self.interval.size1_in(7))
         xs, fas, fbs, starts = [Xw], [Fwa], [Fwb], [0]
         for i in range(K):
             n0 = H + i * L  # local column of the interval's first point
-            rows = []
+            four = [[], [], [], []]
             for m, idx in self.groups:
-                sel, dsel = idx.tolist(), self.d_rows(idx)
                 xa, fa = _cols(xs, starts, n0 - m, L), _cols(fas, starts, n0 - m, L)
                 xb, fb = _cols(xs, starts, n0 - m + 1, L), _cols(fbs, starts, n0 - m + 1, L)
-                rows.extend((xa[sel, :], fa[dsel, :], xb[sel, :], fb[dsel, :]))
-            hist = ca.vertcat(*rows) if rows else ca.MX.zeros(0, L)
-            xn, fn = self.interval(xs[-1][:, -1], fas[-1][:, -1], hist, W[:, i * L:(i + 1) * L], p)
+                for lst, blk, rows in zip(four, (xa, fa, xb, fb), (idx, self.d_rows(idx)) * 2):
+                    lst.append(_rows(blk, rows))
+            hist = [ca.vertcat(*lst) if lst else ca.MX.zeros(0, L) for lst in four]
+            xn, fn = self.interval(xs[-1][:, -1], fas[-1][:, -1], *hist, W[:, i * L:(i + 1) * L], p)
             starts.append(starts[-1] + xs[-1].shape[1])
             xs.append(xn)
             fas.append(fn)
@@ -205,8 +205,8 @@ class Plan:
         fwin = _cols(fas, starts, K * L, H + 1)  # the derivatives the next segment needs, and no more
         xwin = _cols(xs, starts, K * L, H + 1)
         every = self.settings.save_every
-        new = ca.horzcat(*xs[1:])
-        keep = new if every == 1 else new[:, list(range(every - 1, K * L, every))]
+        # Every `every`-th new column; L is a multiple of `every` (checked), so each interval's own slice.
+        keep = ca.horzcat(*(xn if every == 1 else xn[:, every - 1::every] for xn in xs[1:]))
         fun = ca.Function(f"segment{K}", [Xw, Fwa, Fwb, W, p], [keep, xwin, fwin],
                           ["Xw", "Fwa", "Fwb", "W", "p"], ["X", "Xw_next", "Fw_next"], opts)
         self._segments[K] = fun
@@ -215,7 +215,7 @@ class Plan:
     @property
     def n_x(self) -> int:
         """Number of state components."""
-        return len(self.model.state)
+        return len(self.model.state_labels)
 
     @property
     def history_columns(self) -> int:
@@ -347,7 +347,7 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
         step = _gauss_step(f, groups, len(state), len(model.exogenous), h, settings)
     else:
         step = _expo_step(f, groups, len(state), len(model.exogenous), h, np.array(model.parameter_values))
-    interval = step.mapaccum("interval", L, 2)
+    interval = _interval(_four_inputs(step, groups, len(state)), L)
     info.update(method=method, step=h, steps_per_interval=L, fastest_rate=rate,
                 build_seconds=time.perf_counter() - t_start)
     flat = [s for _, syms in inputs for s in syms]
@@ -370,6 +370,47 @@ def _rows_function(args, exprs):
     return rows_function
 
 
+def _rows(blk, rows):
+    """Rows `rows` of an MX block: the block itself when they are all its rows in order (no copy)."""
+    rows = [int(r) for r in rows]
+    if rows == list(range(blk.shape[0])):
+        return blk
+    if rows == list(range(rows[0], rows[0] + len(rows))):
+        return blk[rows[0]:rows[0] + len(rows), :]
+    return blk[rows, :]
+
+
+def _four_inputs(step, groups, n_x):
+    """``step(x, d, XA, FA, XB, FB, w, p)``: `step` with its history split into the four stacked blocks.
+
+    ``XA`` (``FA``) stacks every group's delayed states (derivatives) at the left end of the step's delayed
+    interval, ``XB``, ``FB`` at the right end: four inputs a segment can pass as slices of earlier results,
+    without stacking them into one vector (a copy, and a transpose per interval for casadi's MX).
+    """
+    sym = ca.SX if step.is_a("SXFunction") else ca.MX
+    n_d = sum(len(i) for _, i in groups)
+    x, d = sym.sym("x", n_x), sym.sym("xdot", step.size1_in(1))
+    blocks = [sym.sym(n, n_d) for n in ("XA", "FA", "XB", "FB")]
+    w, p = sym.sym("w", step.size1_in(3)), sym.sym("p", step.size1_in(4))
+    rows, k = [], 0
+    for _, idx in groups:
+        n = len(idx)
+        rows.extend(b[k:k + n] for b in blocks)
+        k += n
+    hist = ca.vertcat(*rows) if rows else sym(0, 1)
+    x1, f1 = step(x, d, hist, w, p)
+    return ca.Function(step.name(), [x, d, *blocks, w, p], [x1, f1],
+                       ["x", "xdot", "XA", "FA", "XB", "FB", "w", "p"], ["x_next", "xdot_next"])
+
+
+def _interval(step, L):
+    """`step` over `L` steps by ``mapaccum``, nested in two levels (inner ~sqrt(L) steps) when L factors."""
+    inner = next((b for b in range(int(math.isqrt(L)), 1, -1) if L % b == 0), 1)
+    if inner == 1 or L < 16:
+        return step.mapaccum("interval", L, 2)
+    return step.mapaccum("block", inner, 2).mapaccum("interval", L // inner, 2)
+
+
 def _cols(blocks, starts, a, count):
     """Columns ``a .. a + count - 1`` of the horizontal concatenation of `blocks` (first columns `starts`)."""
     pieces, need = [], count
@@ -379,7 +420,7 @@ def _cols(blocks, starts, a, count):
             continue
         lo = max(a, s) - s
         hi = min(width, lo + need)
-        pieces.append(blk[:, lo:hi])
+        pieces.append(blk if (lo, hi) == (0, width) else blk[:, lo:hi])
         need -= hi - lo
         a = s + hi
     if need:  # cannot happen: every delay is at least one interval
@@ -500,7 +541,8 @@ def _expo_step(f, groups, n_x, n_w, h, p_values):
     C = np.linalg.inv(np.array([[1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 1, 1], [0, 1, 2, 3]], dtype=float))
     # weights[k, i] = int_0^1 e^{z_k (1 - th)} c_i(th) dth, c_i the cubic Hermite basis, z_k = -a_k h.
     fact = np.array([math.factorial(j) for j in range(4)], dtype=float)
-    weights = np.array([C.T @ (fact * _phis(-ak * h)[:4]) for ak in a])
+    rows = {ak: C.T @ (fact * _phis(-ak * h)[:4]) for ak in set(a.tolist())}  # few distinct rates
+    weights = np.array([rows[ak] for ak in a.tolist()])
     E = np.exp(-a * h)
     g = ca.Function("g", [*Z, Wsym, P], [f(ca.DM.zeros(n_x), *Z, Wsym, P)])
     x, d = ca.SX.sym("x", n_x), ca.SX.sym("xdot", n_x)
