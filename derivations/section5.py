@@ -213,16 +213,124 @@ def claims() -> list[Claim]:
                  f"against a tolerance of 10% of the formation's radius ({0.1 * reach:.2f} m).",
     ))
 
-    out.append(Claim(
-        id="sec3d-robots-separate",
-        equation="Sec. III-D",
-        statement="The same potential field is used in each robot to detect other robots and avoid collisions.",
-        verdict=Verdict.UNDECIDED,
-        evidence=f"Not exercised by the Sec. V run: the robots never come closer than {m.min_robot_separation:.2f} m "
-                 f"to each other (r = {pot.r:g} m); they start 5.8-6.0 m apart, inside R = {pot.R:g} m, so the "
-                 "potential acts between them throughout, but no collision is ever threatened.",
-    ))
+    out.append(_robots_separate_claim(pot.r, pot.R, pot.cap, net.node(run.robots[0]).d, m.min_robot_separation,
+                                      _uniform(net)[0]))
     return out
+
+
+_SEP_STEP, _SEP_HORIZON = 0.0025, 2.0  # s: the robots turn at up to ~100 rad/s when they meet; h = 0.01 s is too coarse
+_SEP_LOW_CAP = {"swap": 45.0, "same": 5.0}  # 1/m: caps below the pull the robots feel when they meet
+
+
+def _separation_overrides(case: str, between: bool = True, cap: float | None = None, step: float = _SEP_STEP):
+    """The Sec. V scenario with set points that force r1 and r2 together: swapped places, or r2 on r1's place.
+
+    Obstacles removed and the operator holding the master at the origin, so only the robot-robot potential acts.
+    """
+    from teleop_analysis.network import load_network
+
+    net = load_network()
+    r1, r2 = net.node("r1"), net.node("r2")
+    places = {"swap": [f"nodes.r1.l={r2.l!r}", f"nodes.r1.phi0={r2.phi0!r}", f"nodes.r2.l={r1.l!r}",
+                       f"nodes.r2.phi0={r1.phi0!r}"],
+              "same": [f"nodes.r2.l={r1.l!r}", f"nodes.r2.phi0={r1.phi0!r}"]}[case]
+    ov = [f"simulation.horizon={_SEP_HORIZON}", f"simulation.step={step}", "obstacles=[]", "operator.times=[0.0]",
+          "operator.x=[0.0]", "operator.y=[0.0]", *places]
+    if not between:
+        ov.append("potential.between_robots=false")
+    if cap is not None:
+        ov.append(f"potential.cap={cap}")
+    return ov
+
+
+def _separation_predictions(gain: float, R: float, r: float) -> tuple[float, float, float]:
+    """Distance |Delta| (m) of r1's and r2's places, and the rest separations (m) of the two alone, from (19).
+
+    The difference q_1 - q_2 of two robots with the same gain and delay from the formation obeys, exactly,
+    d/dt (q_1 - q_2) = K (Delta - (q_1 - q_2)) - 2 grad U(q_1 - q_2) (their delayed formation pose cancels): one
+    place (Delta = 0) rests at K s = 2 |grad U|(s); swapped places head-on at K (|Delta| + s) = 2 |grad U|(s).
+    """
+    from scipy.optimize import brentq
+
+    from teleop_analysis.model.potential import gradient_cap
+    from teleop_analysis.network import load_network
+
+    net = load_network()
+    gap = float(np.linalg.norm(net.node("r1").output - net.node("r2").output))
+    rest = brentq(lambda s: 2 * gradient_cap(R, r, s) - gain * s, r + 1e-9, R - 1e-9, xtol=1e-14)
+    saddle = brentq(lambda s: 2 * gradient_cap(R, r, s) - gain * (gap + s), r + 1e-9, R - 1e-9, xtol=1e-14)
+    return gap, rest, saddle
+
+
+def _separations(case: str, **kwargs) -> dict:
+    """Closest approach (m) of two robots' controlled points and of their axle centres, and final place errors."""
+    from teleop_analysis.section5 import robot_errors
+
+    run = run_scenario(None, _separation_overrides(case, **kwargs))
+    robots = run.robots
+    pairs = [(a, b) for i, a in enumerate(robots) for b in robots[i + 1:]]
+    out = min(float(np.linalg.norm(run.output(a) - run.output(b), axis=1).min()) for a, b in pairs)
+    axle = min(float(np.linalg.norm(run.results.node_state(a)[:, :2] - run.results.node_state(b)[:, :2],
+                                    axis=1).min()) for a, b in pairs)
+    errors = robot_errors(run)
+    return {"out": out, "axle": axle, "final_error": max(float(errors[k][-1]) for k in ("r1", "r2"))}
+
+
+def _robots_separate_claim(r: float, R: float, cap: float, d_off: float, paper_sep: float,
+                           gain: float) -> Claim:
+    """Sec. III-D's robot-robot potential, exercised where the set points force two robots together."""
+    res = {case: {"with": _separations(case), "without": _separations(case, between=False),
+                  "low_cap": _separations(case, cap=_SEP_LOW_CAP[case])} for case in ("swap", "same")}
+    coarse = _separations("swap", step=2 * _SEP_STEP)["out"]
+    sw, sm = res["swap"], res["same"]
+    gap, rest, saddle = _separation_predictions(gain, R, r)
+    kept = sw["with"]["out"] > r and sm["with"]["out"] > r
+    collide = sw["without"]["out"] < 0.1 * r and sm["without"]["out"] < 0.1 * r
+    capped = sw["low_cap"]["out"] < r and sm["low_cap"]["out"] < r
+    # 1e-3 m: RK4 (order 4) at h and 2h differ by 15/16 of the error at 2h; the turning rates (~100 rad/s) make
+    # h = 0.01 s too coarse, h = 0.005 s and 0.0025 s agree to 1e-5 m
+    converged = abs(coarse - sw["with"]["out"]) < 1e-3
+    ok = kept and collide and capped and converged
+    return Claim(
+        id="sec3d-robots-separate",
+        equation="Sec. III-D, (17)-(19)",
+        statement="The same potential field is used in each robot to detect other robots and avoid collisions.",
+        verdict=Verdict.CONDITIONAL if ok else Verdict.UNDECIDED,
+        conditions=(
+            f"the cap of the NaN-free gradient (the paper's (19) is unbounded at r and needs none) exceeds the pull "
+            f"K |q_i^d - q_i| a robot feels when it meets another: in the swap K (|Delta| + s)/2 = "
+            f"{gain * (gap + saddle) / 2:.1f} m/s at the head-on rest s = {saddle:.4f} m; cap {cap:g} 1/m keeps "
+            f"the robots apart, cap {_SEP_LOW_CAP['swap']:g} lets them pass through each other "
+            f"({sw['low_cap']['out']:.3f} m); with coinciding set points cap {_SEP_LOW_CAP['same']:g} lets them "
+            f"merge ({sm['low_cap']['out']:.3g} m)",
+            f"what is protected are the robots' controlled points (2), not their bodies: the axle centres' distance "
+            f"can fall short of the controlled points' by up to 2 d = {2 * d_off:g} m (here {sw['with']['axle']:.4f} "
+            f"m against {sw['with']['out']:.4f} m)",
+            "avoidance is paid for with the formation: two robots cannot both reach set points closer than the "
+            "rest separation of the potential, and places closer than R to each other are never reached exactly",
+        ),
+        correct_form=(f"The potential keeps the robots' controlled points more than r = {r:g} m apart when their "
+                      f"set points force them together (swapped places: closest {sw['with']['out']:.4f} m; one "
+                      f"place for two robots: {sm['with']['out']:.4f} m, against {sw['without']['out']:.3f} m and "
+                      f"{sm['without']['out']:.2g} m without it), provided the gradient's cap exceeds the pull at "
+                      "the encounter; it does so at the formation's expense: with one place for two, both stay "
+                      f"{sm['with']['final_error']:.2f} m from it."),
+        evidence=f"Sec. V network (K = {gain:g} 1/s, d = {d_off:g} m, R = {R:g} m, r = {r:g} m), obstacles "
+                 f"removed, master held at the origin, {_SEP_HORIZON:g} s at RK4 h = {_SEP_STEP} s. (a) r1 and r2 "
+                 f"given each other's places (their straight paths cross head-on, |Delta| = {gap:.4f} m apart; for two "
+                 f"robots alone the pulls K (|Delta| + s) balance 2 |grad U|(s) of (19) at s = {saddle:.4f} m, a saddle "
+                 f"the third robot's repulsion tips them past): closest approach of "
+                 f"any two robots' controlled points {sw['with']['out']:.6f} m with the potential (axle centres "
+                 f"{sw['with']['axle']:.4f} m; at h = {2 * _SEP_STEP} s {coarse:.6f} m), {sw['without']['out']:.4f} m "
+                 f"without it (axles {sw['without']['axle']:.4f} m); after passing, r1 and r2 rest "
+                 f"{sw['with']['final_error']:.3f} m off their places, which are closer than R to each other. (b) r2 "
+                 f"given r1's place: {sm['with']['out']:.6f} m with the potential (each robot's pull K s/2 balances "
+                 f"the repulsion |grad U|(s) of (19) at s = {rest:.4f} m for two robots alone; r3's repulsion shifts it), {sm['without']['out']:.2g} m without it (controlled "
+                 f"points merge; axle centres {sm['without']['axle']:.3f} m apart). Gradient cap {cap:g} 1/m "
+                 f"(scenario default); lowered to {_SEP_LOW_CAP['swap']:g} and {_SEP_LOW_CAP['same']:g} 1/m: "
+                 f"{sw['low_cap']['out']:.4f} m and {sm['low_cap']['out']:.3g} m. In the Sec. V run itself the robots "
+                 f"stay {paper_sep:.2f} m apart and the potential is never tested.",
+    )
 
 
 def _operator_speed(net) -> float:

@@ -171,7 +171,7 @@ def test_figures_are_one_column_wide_with_labelled_axes(short_runs):
     ("sec5-formation-avoids", "numerically-supported"),
     ("sec3d-robots-evade", "conditional"),
     ("sec5-formation-kept", "numerically-supported"),
-    ("sec3d-robots-separate", "undecided"),
+    ("sec3d-robots-separate", "conditional"),
 ])
 def test_section5_verdicts(ledger, claim_id, verdict):
     assert ledger[claim_id].verdict.value == verdict, ledger[claim_id].evidence
@@ -189,3 +189,29 @@ def test_ramp_lag_is_derived_symbolically_and_grows_with_robots():
     assert (lag1 - v * (2 + 2 * K * T) / K).simplify() == 0
     lag3, _ = ramp_lag(3)
     assert float(lag3.subs({v: 0.5, K: 10, T: 0.5})) == pytest.approx(1.7, rel=1e-15)
+
+
+def test_two_robots_sent_to_one_place_rest_where_their_pulls_balance_the_potential():
+    """Sec. III-D's robot-robot potential, K = 4 1/s, r3 moved out of range (> R): r2 given r1's place. The two
+    robots' difference obeys d/dt (q_1 - q_2) = -K (q_1 - q_2) - 2 grad U(q_1 - q_2) (their delayed targets
+    cancel), so they close monotonically to K s = 2 |grad U|(s) of (19), solved here by hand; without the
+    potential their controlled points merge as s_0 e^{-K t}."""
+    from scipy.optimize import brentq
+
+    from derivations.section5 import _separation_overrides
+
+    K, R, r = 4.0, 6.5, 2.5
+    g = lambda s: 4 * (R**2 - r**2) * (R**2 - s**2) * s / (s**2 - r**2) ** 3  # |(19)| at distance s
+    rest = brentq(lambda s: 2 * g(s) - K * s, r + 1e-9, R - 1e-9, xtol=1e-14)
+    extra = [f"defaults.gain={K}", "simulation.horizon=3.0", "nodes.r3.x=0.0", "nodes.r3.y=20.0"]
+    sep = {}
+    for between in (True, False):
+        run = run_scenario(None, _separation_overrides("same", between=between) + extra)
+        sep[between] = np.linalg.norm(run.output("r1") - run.output("r2"), axis=1)
+    # 1e-4 m: what is left at 3 s of the approach, which is faster than e^{-K t} (6e-6 of s_0 = 6.04 m), plus
+    # RK4 at h = 0.0025 s (h and 2h agree to 1e-5 m on this encounter)
+    assert sep[True][-1] == pytest.approx(rest, abs=1e-4)
+    assert sep[True].min() == pytest.approx(rest, abs=1e-4), "approached from above: never closer than the rest"
+    assert sep[True].min() > r
+    # s_0 e^{-K t} = 3.7e-5 m at 3 s
+    assert sep[False][-1] < 1e-4
