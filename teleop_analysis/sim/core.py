@@ -387,6 +387,8 @@ def _four_inputs(step, groups, n_x):
     interval, ``XB``, ``FB`` at the right end: four inputs a segment can pass as slices of earlier results,
     without stacking them into one vector (a copy, and a transpose per interval for casadi's MX).
     """
+    if step.name_in(2) == "XA":
+        return step  # built with the four blocks already (the sparse expo step)
     sym = ca.SX if step.is_a("SXFunction") else ca.MX
     n_d = sum(len(i) for _, i in groups)
     x, d = sym.sym("x", n_x), sym.sym("xdot", step.size1_in(1))
@@ -538,12 +540,10 @@ def _expo_step(f, groups, n_x, n_w, h, p_values):
         raise ValueError("settings.method = 'expo' needs a network whose rhs is affine with a diagonal undelayed "
                          "part (every coupling delayed, the linear level): use rk4 or gauss2")
     a = -np.asarray(ca.evalf(ca.substitute(ca.diag(jac), P, ca.DM(p_values)))).ravel()
-    C = np.linalg.inv(np.array([[1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 1, 1], [0, 1, 2, 3]], dtype=float))
+    if n_x >= _SPARSE_EXPO_STATES:
+        return _expo_step_sparse(rhs, X, Z, Wsym, P, groups, n_x, n_w, h, p_values, a)
     # weights[k, i] = int_0^1 e^{z_k (1 - th)} c_i(th) dth, c_i the cubic Hermite basis, z_k = -a_k h.
-    fact = np.array([math.factorial(j) for j in range(4)], dtype=float)
-    rows = {ak: C.T @ (fact * _phis(-ak * h)[:4]) for ak in set(a.tolist())}  # few distinct rates
-    weights = np.array([rows[ak] for ak in a.tolist()])
-    E = np.exp(-a * h)
+    E, weights = _expo_weights(a, h)
     g = ca.Function("g", [*Z, Wsym, P], [f(ca.DM.zeros(n_x), *Z, Wsym, P)])
     x, d = ca.SX.sym("x", n_x), ca.SX.sym("xdot", n_x)
     hist = ca.SX.sym("hist", sum(4 * len(i) for _, i in groups))
@@ -561,6 +561,54 @@ def _expo_step(f, groups, n_x, n_w, h, p_values):
     f1 = -a * x1 + data[2]
     return ca.Function("expo_step", [x, d, hist, w, p], [x1, f1], ["x", "xdot", "hist", "w", "p"],
                        ["x_next", "xdot_next"])
+
+
+_SPARSE_EXPO_STATES = 40  # from this many states on, expo steps with sparse matrix products (MX), not SX sums
+
+
+def _expo_weights(a, h):
+    """``E = e^{-a h}`` and the Hermite weights ``int_0^1 e^{-a h (1 - th)} c_i(th) dth`` per component."""
+    C = np.linalg.inv(np.array([[1, 0, 0, 0], [0, 1, 0, 0], [1, 1, 1, 1], [0, 1, 2, 3]], dtype=float))
+    fact = np.array([math.factorial(j) for j in range(4)], dtype=float)
+    rows = {ak: C.T @ (fact * _phis(-ak * h)[:4]) for ak in set(a.tolist())}  # few distinct rates
+    return np.exp(-a * h), np.array([rows[ak] for ak in a.tolist()])
+
+
+def _expo_step_sparse(rhs, X, Z, Wsym, P, groups, n_x, n_w, h, p_values, a):
+    """The expo step of `_expo_step` as a few sparse matrix products (casadi MX), for wide networks.
+
+    The rhs is affine (checked by the caller), so its Jacobians with respect to the delayed values and the
+    exogenous inputs, taken once from the generated rhs at the network's gains, are exact: the delayed and
+    exogenous term is ``g = sum_m J_m z_m + J_w w + g_0``. Each step is then a handful of sparse
+    products instead of thousands of scalar operations; same arithmetic, same results to round-off.
+    """
+    pv = ca.DM(p_values)
+    jz = [ca.DM(ca.evalf(ca.substitute(ca.jacobian(rhs, z), P, pv))) for z in Z]
+    jw = ca.DM(ca.evalf(ca.substitute(ca.jacobian(rhs, Wsym), P, pv))) if n_w else None
+    g0 = ca.DM(ca.evalf(ca.substitute(ca.substitute(rhs, P, pv), ca.vertcat(X, Wsym, *Z),
+                                      ca.DM.zeros(n_x + n_w + sum(z.numel() for z in Z)))))
+    E, weights = _expo_weights(a, h)
+    n_d = sum(len(i) for _, i in groups)
+    x, d = ca.MX.sym("x", n_x), ca.MX.sym("xdot", n_x)
+    XA, FA, XB, FB = (ca.MX.sym(nm, n_d) for nm in ("XA", "FA", "XB", "FB"))
+    w, p = ca.MX.sym("w", 4 * n_w), ca.MX.sym("p", len(p_values))
+
+    def lin(blk, wv):
+        out, k = 0, 0
+        for (_, idx), J in zip(groups, jz):
+            n = len(idx)
+            out = out + ca.mtimes(J, blk if n == n_d else blk[k:k + n])
+            k += n
+        return out + ca.mtimes(jw, wv) if n_w else out
+
+    w_ = [w[k * n_w:(k + 1) * n_w] for k in range(4)]
+    data = [lin(XA, w_[0]) + g0, h * lin(FA, w_[1]), lin(XB, w_[2]) + g0, h * lin(FB, w_[3])]
+    x1 = ca.DM(E) * x
+    for i in range(4):
+        x1 = x1 + h * ca.DM(weights[:, i]) * data[i]
+    f1 = ca.DM(-a) * x1 + data[2]
+    return ca.Function("expo_step", [x, d, XA, FA, XB, FB, w, p], [x1, f1],
+                       ["x", "xdot", "XA", "FA", "XB", "FB", "w", "p"], ["x_next", "xdot_next"])
 
 
 def _phis(z: float) -> np.ndarray:

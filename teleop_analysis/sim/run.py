@@ -92,6 +92,15 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     z0 = [Xw[idx, H - m] for m, idx in plan.groups]  # the delayed values at t = 0, from the history
     F[:, H] = np.asarray(plan.initial_d(x0, w0, dw0, p, z0)).ravel()
     _check(Xw[:, H:], 0.0, h, plan, settings)
+    # From here the windows stay casadi DMs: converting them to and from numpy (~100 ns per number) would cost
+    # more than the steps at large N. Only the saved points (every `save_every`-th) come back to numpy.
+    if model.has_history:
+        Xw, F = ca.DM(Xw), ca.DM(F)
+    else:
+        Xw, f0 = ca.repmat(ca.DM(x0), 1, H + 1), ca.DM(F[:, H])
+        F = ca.DM.zeros(plan.n_x, H + 1)
+        F[:, H] = f0
+    dhist0 = ca.DM(dhist0)
     # 4 to 32 intervals per call: the window stays a small part, the nested graph (and its C code) small.
     K = max(1, min(n_int, 32, max(4, settings.segment_steps // L)))
     bounds = list(range(0, n_int, K))
@@ -103,8 +112,9 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
         k = min(K, n_int - i)
         n0 = i * L
         seg = plan.segment(k)
-        Fwb = F.copy()
+        Fwb = F
         if n0 <= H:  # the window holds t = 0 (column H - n0): seen from the history side, its derivative
+            Fwb = ca.DM(F)
             Fwb[:, H - n0] = dhist0
         try:
             xs, xw, fw = seg(Xw, F, Fwb, plan.stage_times(n0, k * L), p)
@@ -112,9 +122,8 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
             raise SimulationDivergedError(
                 f"simulation failed in t = [{n0 * h:.6g}, {(n0 + k * L) * h:.6g}] s: the {plan.method} step could "
                 f"not be completed ({str(exc).splitlines()[-1][:200]}); try a smaller settings.step") from None
-        xs, Xw, F = np.asarray(xs), np.asarray(xw), np.asarray(fw)
-        _check(xs, (n0 + every) * h, every * h, plan, settings)
-        _check(Xw, (n0 + k * L - H) * h, h, plan, settings)
+        xs, Xw, F = xs.full(), xw, fw
+        _check(xs, (n0 + every) * h, every * h, plan, settings)  # the segment's last point is saved
         S[:, 1 + n0 // every:1 + (n0 + k * L) // every] = xs
     run_seconds = time.perf_counter() - t0
     n_saved = n_steps // every + 1
