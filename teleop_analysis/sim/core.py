@@ -406,11 +406,38 @@ def _four_inputs(step, groups, n_x):
 
 
 def _interval(step, L):
-    """`step` over `L` steps by ``mapaccum``, nested in two levels (inner ~sqrt(L) steps) when L factors."""
+    """`step` chained over `L` steps, in two levels (an inner block of ~sqrt(L) steps) when L factors.
+
+    The same as ``step.mapaccum(L)`` (first two inputs accumulated, the others split by columns), but the
+    last input (the gains) is passed once instead of repeated per step, and it builds ~10x faster for wide
+    states (casadi's mapaccum took ~1 s at 604 states and L = 1600).
+    """
     inner = next((b for b in range(int(math.isqrt(L)), 1, -1) if L % b == 0), 1)
     if inner == 1 or L < 16:
-        return step.mapaccum("interval", L, 2)
-    return step.mapaccum("block", inner, 2).mapaccum("interval", L // inner, 2)
+        return _chain(step, L, "interval")
+    return _chain(_chain(step, inner, "block"), L // inner, "interval")
+
+
+def _chain(f, N, name):
+    """``f(x, d, *mapped, p)`` called `N` times, each on the last column of the previous call's ``(x, d)``."""
+    last = f.n_in() - 1
+    ins = [ca.MX.sym(f.name_in(i), f.size1_in(i), f.size2_in(i) * (N if 2 <= i < last else 1))
+           for i in range(f.n_in())]
+    splits = [ca.horzsplit(ins[i], f.size2_in(i)) for i in range(2, last)]
+    x, d = ins[0], ins[1]
+    xs, ds = [], []
+    for j in range(N):
+        X, D = f(x, d, *[sp[j] for sp in splits], ins[last])
+        xs.append(X)
+        ds.append(D)
+        x, d = (_last_col(M) for M in (X, D))
+    return ca.Function(name, ins, [ca.horzcat(*xs), ca.horzcat(*ds)], f.name_in(), f.name_out())
+
+
+def _last_col(M):
+    if M.shape[1] == 1:
+        return M
+    return ca.horzsplit(M, [0, M.shape[1] - 1, M.shape[1]])[1]
 
 
 def _cols(blocks, starts, a, count):
@@ -422,7 +449,11 @@ def _cols(blocks, starts, a, count):
             continue
         lo = max(a, s) - s
         hi = min(width, lo + need)
-        pieces.append(blk if (lo, hi) == (0, width) else blk[:, lo:hi])
+        if (lo, hi) == (0, width):
+            pieces.append(blk)
+        else:  # horzsplit builds a contiguous range at once (an MX column slice lists every nonzero)
+            cuts = sorted({0, lo, hi, width})
+            pieces.append(ca.horzsplit(blk, cuts)[cuts.index(lo)])
         need -= hi - lo
         a = s + hi
     if need:  # cannot happen: every delay is at least one interval

@@ -44,7 +44,8 @@ class Settings:
     newton_max_iter : int
         Newton iterations allowed per step before the run stops with an error.
     divergence_limit : float
-        A state component beyond this magnitude (or non-finite) stops the run with an error saying where.
+        A state component beyond this magnitude (or non-finite) stops the run with an error saying where
+        (checked at the saved points, every `save_every`-th step, which include each segment's last point).
     progress : bool
         Show a tqdm progress bar over segments of delay intervals.
     compile : bool
