@@ -146,6 +146,7 @@ class Plan:
     post_numpy: object = None
     levels: int = 1
     dfun: ca.Function | None = None
+    interval_carry: ca.Function | None = None
     _segments: dict = field(default_factory=dict, repr=False)
 
     def d_rows(self, idx) -> list:
@@ -186,14 +187,20 @@ class Plan:
         xs, fas, fbs, starts = [Xw], [Fwa], [Fwb], [0]
         for i in range(K):
             n0 = H + i * L  # local column of the interval's first point
+            # Past the input window (where Fwa and Fwb may differ at t = 0) each step's left end is the previous
+            # step's right end: pass one left column and the right ends only (no shifted copy).
+            carry = bool(self.groups) and self.interval_carry is not None and \
+                all(n0 - m + 1 > H for m, _ in self.groups)
             four = [[], [], [], []]
             for m, idx in self.groups:
-                xa, fa = _cols(xs, starts, n0 - m, L), _cols(fas, starts, n0 - m, L)
+                width = 1 if carry else L
+                xa, fa = _cols(xs, starts, n0 - m, width), _cols(fas, starts, n0 - m, width)
                 xb, fb = _cols(xs, starts, n0 - m + 1, L), _cols(fbs, starts, n0 - m + 1, L)
                 for lst, blk, rows in zip(four, (xa, fa, xb, fb), (idx, self.d_rows(idx)) * 2):
                     lst.append(_rows(blk, rows))
             hist = [ca.vertcat(*lst) if lst else ca.MX.zeros(0, L) for lst in four]
-            xn, fn = self.interval(xs[-1][:, -1], fas[-1][:, -1], *hist, W[:, i * L:(i + 1) * L], p)
+            fun = self.interval_carry if carry else self.interval
+            xn, fn = fun(_last_col(xs[-1]), _last_col(fas[-1]), *hist, W[:, i * L:(i + 1) * L], p)
             starts.append(starts[-1] + xs[-1].shape[1])
             xs.append(xn)
             fas.append(fn)
@@ -347,12 +354,15 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
         step = _gauss_step(f, groups, len(state), len(model.exogenous), h, settings)
     else:
         step = _expo_step(f, groups, len(state), len(model.exogenous), h, np.array(model.parameter_values))
-    interval = _interval(_four_inputs(step, groups, len(state)), L)
+    step4 = _four_inputs(step, groups, len(state))
+    interval = _interval(step4, L)
+    interval_carry = _interval(step4, L, carry=True)
     info.update(method=method, step=h, steps_per_interval=L, fastest_rate=rate,
                 build_seconds=time.perf_counter() - t_start)
     flat = [s for _, syms in inputs for s in syms]
     post_numpy = _rows_function(flat, [*outputs, *model.coupling.xreplace(sub)])
     return Plan(model, settings, h, method, groups, L, f, step, interval, post, info, post_numpy=post_numpy,
+                interval_carry=interval_carry,
                 levels=levels, dfun=dfun)
 
 
@@ -405,17 +415,42 @@ def _four_inputs(step, groups, n_x):
                        ["x", "xdot", "XA", "FA", "XB", "FB", "w", "p"], ["x_next", "xdot_next"])
 
 
-def _interval(step, L):
+def _interval(step, L, carry=False):
     """`step` chained over `L` steps, in two levels (an inner block of ~sqrt(L) steps) when L factors.
 
     The same as ``step.mapaccum(L)`` (first two inputs accumulated, the others split by columns), but the
     last input (the gains) is passed once instead of repeated per step, and it builds ~10x faster for wide
     states (casadi's mapaccum took ~1 s at 604 states and L = 1600).
+
+    With `carry`, the interval takes only the first left-end column ``(xa0, fa0)`` and gets each later step's
+    left end from the previous step's right end (``XA[:, j] = XB[:, j - 1]``), so a segment passes no shifted
+    copy of the history; valid wherever the stored derivative has one value per column (away from t = 0).
     """
+    chain = _chain_carry if carry else _chain
+    name = "interval_carry" if carry else "interval"
     inner = next((b for b in range(int(math.isqrt(L)), 1, -1) if L % b == 0), 1)
     if inner == 1 or L < 16:
-        return _chain(step, L, "interval")
-    return _chain(_chain(step, inner, "block"), L // inner, "interval")
+        return chain(step, L, name)
+    return chain(chain(step, inner, "block"), L // inner, name)
+
+
+def _chain_carry(f, N, name):
+    """Like `_chain` for ``f(x, d, xa0, fa0, XB, FB, W, p)``: block j's ``(xa0, fa0)`` is block j-1's last XB, FB."""
+    b = f.size2_in(4)
+    ins = [ca.MX.sym("x", f.size1_in(0)), ca.MX.sym("xdot", f.size1_in(1)), ca.MX.sym("xa0", f.size1_in(2)),
+           ca.MX.sym("fa0", f.size1_in(3))]
+    ins += [ca.MX.sym(nm, f.size1_in(i), b * N) for nm, i in (("XB", 4), ("FB", 5), ("W", 6))]
+    ins.append(ca.MX.sym("p", f.size1_in(7)))
+    sb, sf, sw = (ca.horzsplit(M, b) for M in ins[4:7])
+    x, d, xa, fa = ins[:4]
+    xs, ds = [], []
+    for j in range(N):
+        X, D = f(x, d, xa, fa, sb[j], sf[j], sw[j], ins[7])
+        xs.append(X)
+        ds.append(D)
+        x, d, xa, fa = (_last_col(M) for M in (X, D, sb[j], sf[j]))
+    return ca.Function(name, ins, [ca.horzcat(*xs), ca.horzcat(*ds)],
+                       ["x", "xdot", "xa0", "fa0", "XB", "FB", "W", "p"], ["x_next", "xdot_next"])
 
 
 def _chain(f, N, name):
