@@ -123,10 +123,10 @@ def linear(sizes, skip_slow):
         net = Network.from_graph(g, {name: tuple(q0[i]) for i, name in enumerate(g.names)})
         exact = _exact(n, q0)
         rate = stiffness_rate(network_model(net, "linear"))
-        # Our step: for each method, the first of T/100 .. T/800 meeting 1e-9 on [0, 10].
+        # Our step: for each method, the largest of T/100 .. T/800 meeting 1e-9 on [0, 10].
         best = None
         big = n >= 300  # keep the run short: the largest size is timed on [0, 10] and multiplied by 10
-        subs = (200, 1600) if big else (100, 200, 400, 800)
+        subs = (200, 1600) if big else (100, 200, 400, 500, 600, 800)
         scale, note = (10, " (x10)") if big else (1, "")
         for method in ("expo", "gauss2"):
             for n_sub in subs:
