@@ -119,3 +119,20 @@ def test_given_history_errors():
         simulate(_net(EXPRS), Settings(horizon=0.5, step=0.025), initial_state=np.zeros(6))
     with pytest.raises(ValueError, match="network.history: sweeps and sensitivities"):
         sweep(_net(EXPRS), Settings(horizon=0.5, step=0.025, method="rk4"), initial_states=np.zeros((2, 6)))
+
+
+def test_nonlinear_history_gives_the_linear_outputs():
+    # Without shape and potential the nonlinear outputs obey (25)-(27) exactly (J J^-1 = I), so an axle and
+    # heading history (x, y, phi) must give the outputs of the linear network whose history is the offset
+    # point (2) of it, q = (x + d cos phi, y + d sin phi), d = 1 m here.
+    nl = _net(History.from_expressions({"r1.x": "1 + t", "r1.y": "t/2", "r1.phi": "3*t/10"}))
+    lin = _net(History.from_expressions({"r1.x": "1 + t + cos(3*t/10)", "r1.y": "t/2 + sin(3*t/10)"}))
+    settings = Settings(horizon=1.5, step=0.0125, method="rk4")
+    a = simulate(nl, settings.replace(level="nonlinear"))
+    b = simulate(lin, settings)
+    # Both of order 4, in different coordinates: they agree to the methods' error, not to round-off. At h = T/40,
+    # (2K h)^4 = 3.9e-3 times the Hermite/RK4 constants (~1e-4) on unit-size outputs: ~6e-7 (measured 6.6e-7,
+    # 16x below h = T/20); 2e-6 leaves a 3x margin, while a history not mapped through (2) differs by 5e-2.
+    for k in ("m", "f", "r1"):
+        assert np.abs(a.outputs[k] - b.outputs[k]).max() < 2e-6
+    assert np.abs(a.outputs["r1"][0] - (2.0, 0.0)).max() < 1e-15  # q(0) = (1 + cos 0, 0 + sin 0)
