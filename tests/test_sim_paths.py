@@ -4,7 +4,7 @@ import numpy as np
 
 from teleop_analysis.graph import paper_graph
 from teleop_analysis.network import Network
-from teleop_analysis.sim import Settings, core, simulate
+from teleop_analysis.sim import Settings, core, simulate, steps
 from teleop_analysis.sim.exact import linear_exact
 
 
@@ -17,9 +17,9 @@ def _net(n):
 def test_sparse_expo_step_equals_scalar_expo_step(monkeypatch):
     g, net = _net(20)  # 44 states: above the sparse threshold
     settings = Settings(horizon=1.5, step=0.5 / 50, method="expo", save_every=5)
-    assert 2 * len(g.names) >= core._SPARSE_EXPO_STATES
+    assert 2 * len(g.names) >= steps._SPARSE_EXPO_STATES
     sparse = simulate(net, settings)
-    monkeypatch.setattr(core, "_SPARSE_EXPO_STATES", 10**9)
+    monkeypatch.setattr(steps, "_SPARSE_EXPO_STATES", 10**9)
     core._build_plan.cache_clear()
     scalar = simulate(net, settings)
     core._build_plan.cache_clear()
