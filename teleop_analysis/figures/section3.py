@@ -3,11 +3,16 @@ master's force at rest (21)-(24), (32). Every curve comes from the package's gen
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..codegen import numpy_function
 from ..model.master import rest_operator_force
+from ..model.printed import potential as printed_potential_eqs
 from ..model.potential import DEFAULT_GRADIENT_CAP, obstacle_gradient, obstacle_potential, saturation_radius
+from ..model.symbols import R_det, eta_obs, r_av, x_f, x_obs, y_f, y_obs
 from ..scaled_law import error_norm_closed_form, simulate
 from . import COLUMN_WIDTH, FigureSpec, style
 
@@ -76,10 +81,9 @@ def printed_potential(eta, R: float, r: float) -> np.ndarray:
         ``(min{0, (eta^2 - R^2)/(eta^2 - r^2)})^2``; for plotting only (it is the print, not the safe form).
     """
     eta = np.asarray(eta, dtype=float)
-    den = eta**2 - r**2
     with np.errstate(divide="ignore", invalid="ignore"):
-        q = np.where(den != 0, (eta**2 - R**2) / np.where(den != 0, den, 1.0), np.nan)
-    return np.minimum(0.0, q) ** 2
+        u = np.asarray(_printed_forms()[0](eta, R, r), dtype=float)
+    return np.where(eta == r, np.nan, u)
 
 
 def printed_gradient_norm(eta, R: float, r: float) -> np.ndarray:
@@ -100,9 +104,20 @@ def printed_gradient_norm(eta, R: float, r: float) -> np.ndarray:
         ``|4 (R^2 - r^2)(eta^2 - R^2) eta / (eta^2 - r^2)^3|`` on ``r < eta <= R``, NaN at ``eta = r``, 0 elsewhere.
     """
     eta = np.asarray(eta, dtype=float)
-    den = np.where(eta**2 != r**2, (eta**2 - r**2) ** 3, 1.0)
-    g = np.abs(4 * (R**2 - r**2) * (eta**2 - R**2) * eta / den)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.abs(np.asarray(_printed_forms()[1](eta, R, r), dtype=float))
     return np.where(eta == r, np.nan, np.where((eta > r) & (eta <= R), g, 0.0))
+
+
+@lru_cache(maxsize=None)
+def _printed_forms():
+    """numpy callables of the printed (17) in eta, and of (19)'s first row along the x axis (its norm there).
+
+    Generated from `teleop_analysis.model.printed.potential`, so the figure draws the transcription itself.
+    """
+    u = numpy_function([eta_obs, R_det, r_av], printed_potential_eqs.EQ17.expr)
+    row = printed_potential_eqs.EQ19.expr[0].subs({x_obs: 0, y_obs: 0, y_f: 0, x_f: eta_obs})
+    return u, numpy_function([eta_obs, R_det, r_av], row)
 
 
 def draw_error_norm(case: dict = BV_CASE):
