@@ -45,6 +45,8 @@ def horizon_function(plan: Plan, stride: int = 1) -> ca.Function:
     The method of steps of eqs. (25)-(27) of Palafox & Spong, as in `teleop_analysis.sim.simulate`, whose
     results it reproduces to round-off.
     """
+    if not isinstance(plan, Plan):
+        raise ValueError(f"plan: method '{plan.method}' has no whole-horizon casadi graph; use rk4, gauss2 or expo")
     if not (isinstance(stride, int) and stride >= 1):
         raise ValueError(f"stride must be an integer >= 1, got {stride!r}")
     model = plan.model
@@ -164,6 +166,9 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
                          f"same n_points; got {P.shape} and {X0.shape}")
     if not (np.all(np.isfinite(P)) and np.all(np.isfinite(X0))):
         raise ValueError("parameters and initial_states must be finite")
+    if plan.method == "expo-graded":
+        raise ValueError("settings.method: 'expo-graded' has no batched form (its mesh is graded per period); sweep "
+                         "with rk4, gauss2 or expo")
     if plan.method == "expo" and not np.all(P == np.asarray(model.parameter_values, dtype=float)):
         raise ValueError("parameters: method 'expo' fixes the gains at build time; sweep gains with rk4 or gauss2")
     run = horizon_function(plan, stride)
@@ -271,8 +276,8 @@ def sensitivity(network: Network, settings: Settings, parameters=None, initial_s
     """
     model = network_model(network, settings.level)
     plan = build_plan(model, settings)
-    if plan.method == "expo":
-        raise ValueError("settings.method: 'expo' fixes the gains at build time, so it has no derivative with "
+    if plan.method in ("expo", "expo-graded"):
+        raise ValueError(f"settings.method: '{plan.method}' fixes the gains at build time, so it has no derivative with "
                          "respect to them; use rk4 or gauss2 for sensitivities")
     run = horizon_function(plan, stride=10**9)
     x0 = ca.MX.sym("x0", plan.n_x)

@@ -265,7 +265,7 @@ class Plan:
         return np.vstack(rows) if rows else np.zeros((0, count))
 
 
-def build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
+def build_plan(model: DelayedNetworkModel, settings: Settings):
     """Generate the casadi functions for `model` on the grid of `settings` (cached per model and settings).
 
     Parameters
@@ -277,7 +277,8 @@ def build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
 
     Returns
     -------
-    Plan
+    Plan or GradedPlan
+        A `teleop_analysis.sim.graded.GradedPlan` for ``method = "expo-graded"``.
 
     Raises
     ------
@@ -351,6 +352,10 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
     if bad:
         raise ValueError(f"settings.save_every = {every} must divide every delay in steps ({sorted(m for m, _ in groups)} "
                          f"at h = {h:.6g} s), so that the delayed values of saved points are saved points")
+    if method == "expo-graded":
+        from .graded import build_graded
+        post_numpy = _rows_function([s for _, syms in inputs for s in syms], [*outputs, *model.coupling.xreplace(sub)])
+        return build_graded(model, settings, h, f, groups, post, post_numpy, info, rate, t_start)
     levels, dfun = 1, None
     if method == "rk4":
         step = _rk4_step(f, groups, len(state), len(model.exogenous), h)

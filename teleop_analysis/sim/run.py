@@ -69,8 +69,9 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     if p.shape != (len(model.parameters),):
         raise ValueError(f"parameters must have {len(model.parameters)} entries "
                          f"({', '.join(map(str, model.parameters))}), got shape {p.shape}")
-    if plan.method == "expo" and not np.array_equal(p, np.array(model.parameter_values, dtype=float)):
-        raise ValueError("parameters: method 'expo' fixes the gains at build time; use rk4 or gauss2 to vary them")
+    if plan.method in ("expo", "expo-graded") and not np.array_equal(p, np.array(model.parameter_values, dtype=float)):
+        raise ValueError(f"parameters: method '{plan.method}' fixes the gains at build time; use rk4 or gauss2 to "
+                         "vary them")
     if initial_state is not None and model.has_history:
         raise ValueError("initial_state: the network gives a history function, whose value at t = 0 is the "
                          "initial state; change network.history instead")
@@ -78,6 +79,10 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
     if x0.shape != (plan.n_x,) or not np.all(np.isfinite(x0)):
         raise ValueError(f"initial_state must be {plan.n_x} finite numbers ({', '.join(model.state_labels)})")
     t0 = time.perf_counter()
+    if plan.method == "expo-graded":
+        from .graded import run_graded
+        S, n_steps = run_graded(plan, x0, lambda block, t, dt: _check(block, t, dt, plan, settings))
+        return _results(network, settings, plan, model, S, p, time.perf_counter() - t0, n_steps)
     h, L, H, every = plan.h, plan.L, plan.history_columns, settings.save_every
     n_steps = every * -(-int(np.ceil(settings.horizon / h - 1e-9)) // every)
     n_int = -(-n_steps // L)
@@ -125,10 +130,15 @@ def simulate(network: Network, settings: Settings | None = None, *, parameters: 
         xs, Xw, F = xs.full(), xw, fw
         _check(xs, (n0 + every) * h, every * h, plan, settings)  # the segment's last point is saved
         S[:, 1 + n0 // every:1 + (n0 + k * L) // every] = xs
-    run_seconds = time.perf_counter() - t0
     n_saved = n_steps // every + 1
+    return _results(network, settings, plan, model, S[:, :n_saved], p, time.perf_counter() - t0, n_steps)
+
+
+def _results(network, settings, plan, model, S, p, run_seconds, n_steps) -> Results:
+    """`Results` from the saved states ``S`` (n_x, n_saved), every ``save_every`` steps of ``plan.h``."""
+    every, h = settings.save_every, plan.h
+    n_saved = S.shape[1]
     times = np.arange(n_saved) * (every * h)
-    S = S[:, :n_saved]
     zgrid = []
     for m, idx in plan.groups:
         lag = m // every  # save_every divides every delay in steps (checked by build_plan)

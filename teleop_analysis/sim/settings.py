@@ -9,7 +9,7 @@ from typing import Any, Mapping
 
 __all__ = ["Settings", "METHODS", "RK4_STABILITY_LIMIT"]
 
-METHODS = ("auto", "rk4", "gauss2", "expo")
+METHODS = ("auto", "rk4", "gauss2", "expo", "expo-graded")
 # RK4's stability interval on the negative real axis is [-2.7853, 0]; h * rate must stay inside it.
 RK4_STABILITY_LIMIT = 2.785
 
@@ -25,12 +25,17 @@ class Settings:
     step : float or None
         The step ``h`` in s; it must divide every delay (checked to 1e-9 relative) and be at most the
         smallest positive delay. None: the largest step <= 0.01 s that divides every delay.
-    method : {"auto", "rk4", "gauss2", "expo"}
+    method : {"auto", "rk4", "gauss2", "expo", "expo-graded"}
         ``"rk4"``: classical Runge-Kutta, explicit, order 4; ``"gauss2"``: 2-stage Gauss-Legendre collocation,
         implicit, A-stable, order 4 (closed-form stage solve for the linear network, Newton otherwise).
         ``"expo"`` (linear level, every coupling delayed): exponential integrator, exact on the stiff
         undelayed part, cubic Hermite delayed values, explicit, order 4 with no stability limit on the step;
         its gains are fixed when it is built.
+        ``"expo-graded"`` (the same networks as ``"expo"``): exponential integration of the Lagrange
+        polynomial of degree `degree` of the delayed and exogenous terms, at Chebyshev-Lobatto nodes of each
+        step, on a mesh graded geometrically after every delay breakpoint (`teleop_analysis.sim.graded`):
+        order ``degree + 1``, no stability limit; the fastest method here for the linear network at tight
+        accuracy (see ``benchmarks/README.md``). Gains fixed when built.
         ``"auto"``: rk4 unless the stiffest node's rate times ``h`` exceeds `stiffness_switch`, then gauss2.
     level : {"linear", "nonlinear"}
         The linear output network (25)-(27), or the full unicycle network.
@@ -46,6 +51,8 @@ class Settings:
     divergence_limit : float
         A state component beyond this magnitude (or non-finite) stops the run with an error saying where
         (checked at the saved points, every `save_every`-th step, which include each segment's last point).
+    degree : int
+        Lagrange degree ``q`` of ``"expo-graded"`` (2 to 12; order ``q + 1``); ignored by the other methods.
     progress : bool
         Show a tqdm progress bar over segments of delay intervals.
     compile : bool
@@ -67,6 +74,7 @@ class Settings:
     newton_tol: float = 1e-12
     newton_max_iter: int = 30
     divergence_limit: float = 1e8
+    degree: int = 8
     progress: bool = False
     compile: bool = False
     segment_steps: int = 10000
@@ -92,6 +100,9 @@ class Settings:
             raise ValueError(f"settings.save_every must be an integer >= 1, got {self.save_every!r}")
         if not (isinstance(self.segment_steps, int) and self.segment_steps >= 1):
             raise ValueError(f"settings.segment_steps must be an integer >= 1, got {self.segment_steps!r}")
+        if not (isinstance(self.degree, int) and 2 <= self.degree <= 12):
+            raise ValueError(f"settings.degree must be an integer from 2 to 12 (the Lagrange degree of "
+                             f"'expo-graded'), got {self.degree!r}")
         if not (isinstance(self.newton_max_iter, int) and self.newton_max_iter >= 1):
             raise ValueError(f"settings.newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")
 

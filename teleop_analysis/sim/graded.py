@@ -1,0 +1,442 @@
+"""The ``"expo-graded"`` method for the linear network (25)-(27): high order, fine steps only after breakpoints.
+
+The linear level with every coupling delayed is ``x' = -a x + g(t)`` per state component: ``a`` the node's
+rate (diagonal, undelayed), ``g`` the delayed outputs of its neighbours and the operator's input (affine).
+
+Mesh. The delays are whole multiples of the coarse step ``h`` (as for every method here), so every
+breakpoint of the solution lies on multiples of the *period* ``T0 = P h``, ``P`` the greatest common divisor
+of the delays in steps. After a breakpoint the fastest node relaxes in a boundary layer of width
+``1 / rate`` (0.3 ms for the formation of 300 robots, Sec. IV); a uniform grid must resolve it everywhere.
+Here only the first coarse step of each period is cut into geometric steps ``h0, 2 h0, 4 h0, ...`` with
+``h0 = 0.5 / rate`` (none if ``h * rate <= 0.75``); the same mesh repeats in every period.
+
+Step. On a step of length ``k`` from ``t_n``, ``g`` is replaced by its Lagrange polynomial of degree ``q``
+(`Settings.degree`) at the Chebyshev-Lobatto nodes ``t_n + c_i k`` and integrated exactly:
+``x(t_n + c_i k) = exp(-a c_i k) x(t_n) + k sum_j W_ij(a k) g(t_n + c_j k)``. Since the mesh repeats with the
+period and every delay is a whole number of periods, each delayed value at a node is the value stored at the
+same node one delay earlier: nothing is interpolated from the past. The method is the exponential Lagrange
+method applied to the method-of-steps ODE of the intervals ``(y_0, ..., y_k)``, ``y_j(s) = x(j T0 + s)``, which
+is block triangular, so its error is ``O(k^(q + 1))`` (order 9 at the default ``q = 8``; measured in the tests).
+The node values of the stiff components are exact for the homogeneous decay, so no step is limited by
+stability. The weights come from the phi-functions, evaluated with mpmath at 50 digits (their closed forms
+cancel badly in float64); the gains are fixed when the plan is built, as for ``"expo"``.
+
+Layout as in `teleop_analysis.sim.core`: one casadi step function per distinct step length (the
+interpolation and exponential integration as one sparse matrix product), chained over a period and over
+segments of periods; only windows of stored node values and the saved points cross between Python and casadi.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import casadi as ca
+import mpmath
+import numpy as np
+
+from ..model.nonlinear_network import DelayedNetworkModel
+from .settings import Settings
+
+__all__ = ["GradedPlan", "graded_steps"]
+
+GRADE_FIRST = 0.5  # the first step after a breakpoint, in units of the boundary layer's width 1 / rate
+GRADE_RATIO = 2.0  # each graded step twice the previous one
+_SPARSE_STATES = 40  # from this many states on, the step is built as casadi MX sparse products, not SX scalars
+
+
+def graded_steps(h: float, rate: float, period_steps: int) -> list[float]:
+    """The step lengths of one period of the graded mesh (s).
+
+    Parameters
+    ----------
+    h : float
+        The coarse step, s (> 0).
+    rate : float
+        The fastest node's rate, 1/s (>= 0); the boundary layers after each breakpoint are ``1 / rate`` wide.
+    period_steps : int
+        Coarse steps per period ``P`` (the breakpoints of (25)-(27) lie on multiples of ``P h``).
+
+    Returns
+    -------
+    list of float
+        Geometric steps ``h0, 2 h0, ...`` (``h0 = 0.5 / rate``) filling the first coarse step, the last one
+        adjusted to end exactly at ``h``, then ``P - 1`` coarse steps. Just ``[h] * P`` if
+        ``h * rate <= 0.75`` (the layer is resolved by the coarse step already).
+
+    Notes
+    -----
+    The breakpoints of eqs. (25)-(27) of Palafox & Spong with delays on the grid are multiples of the period.
+    """
+    steps: list[float] = []
+    if rate > 0:
+        t, k = 0.0, GRADE_FIRST / rate
+        while t + k * (1 + 1 / GRADE_RATIO) < h:  # leave at least k / ratio for the last, adjusted step
+            steps.append(k)
+            t += k
+            k *= GRADE_RATIO
+        if steps:
+            steps.append(h - t)
+    return (steps or [h]) + [h] * (period_steps - 1)
+
+
+def _nodes_mp(q: int):
+    return [(1 - mpmath.cos(mpmath.pi * i / q)) / 2 for i in range(q + 1)]
+
+
+def _phi_mp(x, n_max: int):
+    """``phi_1 .. phi_n_max`` at the mpmath number `x` (``phi_n(x) = sum_m x^m / (m + n)!``)."""
+    if abs(x) <= 1:
+        # phi_n_max by its series (terms below 1e-50 relative by m = 40), then down: phi_n = x phi_(n+1) + 1/n!
+        term = top = 1 / mpmath.factorial(n_max)
+        for m in range(1, 40):
+            term *= x / (m + n_max)
+            top += term
+        out = [top]
+        for n in range(n_max - 1, 0, -1):
+            out.append(x * out[-1] + 1 / mpmath.factorial(n))
+        return out[::-1]
+    out, partial = [], mpmath.mpf(0)
+    ex = mpmath.exp(x)
+    for n in range(1, n_max + 1):  # the closed form, for |x| > 1 (its cancellation is covered by 50 digits)
+        partial += x ** (n - 1) / mpmath.factorial(n - 1)
+        out.append((ex - partial) / x ** n)
+    return out
+
+
+@lru_cache(maxsize=16)
+def _lagrange_mp(q: int):
+    """Chebyshev-Lobatto nodes on [0, 1] and the monomial coefficients of their Lagrange basis (mpmath)."""
+    c = _nodes_mp(q)
+    V = mpmath.matrix([[ci ** j for j in range(q + 1)] for ci in c])
+    return c, V ** -1  # l_j(theta) = sum_m coef[m, j] theta^m
+
+
+@lru_cache(maxsize=8192)
+def _weights(a: float, k: float, q: int):
+    """Node weights of one step of length `k` at rate `a`: ``E`` (q,) and ``W`` (q, q + 1), nodes 1..q.
+
+    ``x(c_i k) = E_i x(0) + k sum_j W_ij g(c_j k)`` is exact when ``g`` is a polynomial of degree `q`.
+    """
+    with mpmath.workdps(50):
+        c, coef = _lagrange_mp(q)
+        z = mpmath.mpf(a) * mpmath.mpf(k)
+        E, W = np.empty(q), np.empty((q, q + 1))
+        fact = [mpmath.factorial(m) for m in range(q + 1)]
+        for i in range(1, q + 1):
+            x = -z * c[i]
+            phi = _phi_mp(x, q + 1)
+            # int_0^c e^{-z (c - th)} th^m dth = c^(m + 1) m! phi_(m + 1)(-z c)
+            mom = [c[i] ** (m + 1) * fact[m] * phi[m] for m in range(q + 1)]
+            E[i - 1] = float(mpmath.exp(x))
+            for j in range(q + 1):
+                W[i - 1, j] = float(mpmath.fsum(mom[m] * coef[m, j] for m in range(q + 1)))
+    return E, W
+
+
+@dataclass
+class GradedPlan:
+    """A built ``"expo-graded"`` simulation (see the module docstring; made by `teleop_analysis.sim.build_plan`).
+
+    Attributes
+    ----------
+    model : DelayedNetworkModel
+    settings : Settings
+    h : float
+        The coarse step (s): saved points lie on it.
+    method : str
+        ``"expo-graded"``.
+    groups : list of (int, ndarray)
+        Per distinct positive delay ``m h``: ``m`` (coarse steps) and the state indices delayed by it.
+    period_steps : int
+        Coarse steps per period ``P`` (gcd of the delays in steps).
+    steps : list of float
+        The step lengths of one period (`graded_steps`); ``len(steps) = S``.
+    degree : int
+        ``q``: nodes 1..q stored per step, so ``S q`` node columns per period.
+    period : casadi.Function
+        ``period(x, Z_m..., W) -> Y``: one period from the state at its start, the delayed values ``Z_m``
+        (``n_m x (S q + 1)``, at the period's nodes one delay earlier) and the exogenous inputs at its nodes.
+    post : casadi.Function
+        ``post(x, z_m..., w, p) -> (outputs, coupling)`` at one point.
+    post_numpy : callable
+        The same as a vectorised numpy function (what `simulate` applies to the saved points).
+    info : dict
+        What was chosen and why, and the build time.
+    """
+
+    model: DelayedNetworkModel
+    settings: Settings
+    h: float
+    method: str
+    groups: list
+    period_steps: int
+    steps: list
+    degree: int
+    period: ca.Function
+    post: ca.Function
+    post_numpy: object
+    info: dict
+    _segments: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def n_x(self) -> int:
+        """Number of state components."""
+        return len(self.model.state_labels)
+
+    @property
+    def period_columns(self) -> int:
+        """Node columns per period, ``S q``."""
+        return len(self.steps) * self.degree
+
+    @property
+    def history_columns(self) -> int:
+        """Stored node columns before ``t = 0``: the largest delay in periods times `period_columns`."""
+        return max(m for m, _ in self.groups) // self.period_steps * self.period_columns
+
+    def node_offsets(self) -> np.ndarray:
+        """Times of the node columns of one period after its start (s): ``S q`` values ending at ``P h``."""
+        if "_offsets" not in self._segments:
+            c = np.array([float(v) for v in _nodes_mp(self.degree)])
+            starts = np.concatenate([[0.0], np.cumsum(self.steps)[:-1]])
+            self._segments["_offsets"] = np.concatenate([s + k * c[1:] for s, k in zip(starts, self.steps)])
+        return self._segments["_offsets"]
+
+    def saved_columns(self) -> list[int]:
+        """Columns of one period's node values (0-based, after its left end) at the saved coarse points."""
+        first = len(self.steps) - self.period_steps + 1  # steps covering the first coarse step
+        every = self.settings.save_every
+        return [(first + k - 1) * self.degree - 1 for k in range(every, self.period_steps + 1, every)]
+
+    def segment(self, K: int) -> ca.Function:
+        """``K`` periods chained as nested casadi calls: ``seg(Xw, W) -> (X_saved, Xw_next)`` (cached).
+
+        ``Xw`` holds the `history_columns` + 1 node columns up to the segment's start, ``W`` the exogenous
+        inputs at the segment's ``K S q + 1`` node times (`stage_inputs`). With ``settings.compile`` the segment
+        is compiled to C by casadi's JIT.
+        """
+        if K in self._segments:
+            return self._segments[K]
+        n_x, C, H = self.n_x, self.period_columns, self.history_columns
+        P = self.period_steps
+        n_w = self.period.size1_in(self.period.n_in() - 1)
+        Xw = ca.MX.sym("Xw", n_x, H + 1)
+        W = ca.MX.sym("W", n_w, K * C + 1)
+        blocks, starts = [Xw], [0]
+        keep = self.saved_columns()
+        saved = []
+        from .core import _cols, _last_col, _rows
+        for i in range(K):
+            n0 = H + i * C  # local column of the period's left end
+            Z = [_rows(_cols(blocks, starts, n0 - m // P * C, C + 1), idx) for m, idx in self.groups]
+            Y = self.period(_last_col(blocks[-1]), *Z, W[:, i * C:(i + 1) * C + 1])
+            starts.append(starts[-1] + blocks[-1].shape[1])
+            blocks.append(Y)
+            saved.append(Y[:, keep])
+        opts = {}
+        if self.settings.compile:
+            opts = {"jit": True, "compiler": "shell", "jit_cleanup": True,
+                    "jit_options": {"flags": ["-O1"], "verbose": False, "directory": tempfile.gettempdir()}}
+        xwin = _cols(blocks, starts, K * C, H + 1)
+        fun = ca.Function(f"graded_segment{K}", [Xw, W], [ca.horzcat(*saved), xwin], ["Xw", "W"],
+                          ["X", "Xw_next"], opts)
+        self._segments[K] = fun
+        return fun
+
+    def stage_inputs(self, period0: int, K: int) -> np.ndarray:
+        """The exogenous inputs at the node times of periods ``period0 .. period0 + K - 1``: (n_w, K S q + 1)."""
+        T0 = self.period_steps * self.h
+        offs = self.node_offsets()
+        t = np.concatenate([[period0 * T0]] + [(period0 + i) * T0 + offs for i in range(K)])
+        return self.model.exogenous_values(t)
+
+
+def build_graded(model: DelayedNetworkModel, settings: Settings, h: float, f: ca.Function, groups: list,
+                 post: ca.Function, post_numpy, info: dict, rate: float, t_start: float) -> GradedPlan:
+    """The `GradedPlan` of `model` (called by `teleop_analysis.sim.core.build_plan`, which checked the grid).
+
+    Parameters
+    ----------
+    model : DelayedNetworkModel
+        The network's sympy DDE (linear level, every coupling delayed).
+    settings : Settings
+        Its `degree` is the Lagrange degree ``q``.
+    h : float
+        The coarse step (s), dividing every delay.
+    f : casadi.Function
+        The generated rhs ``f(x, z_m..., w, p)``.
+    groups : list of (int, ndarray)
+        Delay groups in coarse steps.
+    post : casadi.Function
+        Outputs and coupling at one point.
+    post_numpy : callable
+        The same, vectorised numpy.
+    info : dict
+        Choices so far (updated).
+    rate : float
+        The fastest node's rate (1/s), which sets the grading.
+    t_start : float
+        ``time.perf_counter()`` at the start of the build.
+
+    Returns
+    -------
+    GradedPlan
+
+    Raises
+    ------
+    ValueError
+        If the rhs is not affine with a diagonal undelayed part (the nonlinear level, or a coupling without
+        delay).
+
+    Notes
+    -----
+    The exponential Lagrange method of steps for eqs. (25)-(27) of Palafox & Spong (module docstring).
+    """
+    n_x, n_w = f.size1_in(0), f.size1_in(len(groups) + 1)
+    p_values = np.array(model.parameter_values, dtype=float)
+    X = ca.SX.sym("x", n_x)
+    Z = [ca.SX.sym(f"z{m}", len(i)) for m, i in groups]
+    Wsym, Psym = ca.SX.sym("w", n_w), ca.SX.sym("p", len(p_values))
+    rhs = f(X, *Z, Wsym, Psym)
+    jac = ca.jacobian(rhs, X)
+    lin_vars = ca.vertcat(X, *Z, Wsym)
+    if (not groups or ca.depends_on(jac, lin_vars) or not (jac.sparsity().is_diag() or jac.nnz() == 0)
+            or ca.depends_on(ca.jacobian(rhs, lin_vars), lin_vars)):
+        raise ValueError("settings.method = 'expo-graded' needs a network whose rhs is affine with a diagonal "
+                         "undelayed part (the linear level with every coupling delayed): use rk4 or gauss2")
+    pv = ca.DM(p_values)
+
+    def numeric(expr):
+        return ca.DM(ca.evalf(ca.substitute(expr, Psym, pv)))
+
+    a = -np.asarray(numeric(ca.diag(jac))).ravel() if jac.nnz() else np.zeros(n_x)
+    jz = [numeric(ca.jacobian(rhs, z)) for z in Z]
+    jw = numeric(ca.jacobian(rhs, Wsym)) if n_w else None
+    zero = ca.DM.zeros(lin_vars.numel())
+    g0 = np.asarray(ca.evalf(ca.substitute(ca.substitute(rhs, Psym, pv), lin_vars, zero))).ravel()
+    period_steps = math.gcd(*[m for m, _ in groups])
+    q = settings.degree
+    steps = graded_steps(h, rate, period_steps)
+    sym = ca.MX if n_x >= _SPARSE_STATES else ca.SX
+    funcs = {k: _step_function(jz, jw, g0, a, k, q, groups, n_x, n_w, sym) for k in sorted(set(steps))}
+    period = _period_function([funcs[k] for k in steps], groups, n_x, n_w, q)
+    info.update(method="expo-graded", step=h, degree=q, period_steps=period_steps, steps_per_period=len(steps),
+                graded_steps=len(steps) - period_steps + 1, fastest_rate=rate,
+                mesh=(f"step {h:.6g} s; the first step after each breakpoint (every {period_steps * h:.6g} s) cut into "
+                      f"{len(steps) - period_steps + 1} geometric steps from {steps[0]:.3g} s"),
+                build_seconds=time.perf_counter() - t_start)
+    return GradedPlan(model, settings, h, "expo-graded", groups, period_steps, steps, q, period, post, post_numpy,
+                      info)
+
+
+def _step_function(jz, jw, g0, a, k, q, groups, n_x, n_w, sym):
+    """One step of length `k`: ``step(x, Z_m..., w) -> Y`` (n_x x q, the state at nodes 1..q), one sparse product."""
+    # B maps vec([x, G]) (column-major, n_x (q + 2)) to vec(Y): row r + i n_x holds E_i at column r and
+    # k W_ij at column r + (j + 1) n_x, with the weights of row r's rate.
+    r = np.arange(n_x)
+    ew = np.empty((n_x, q, q + 2))
+    for rate in set(a.tolist()):
+        E, W = _weights(float(rate), float(k), q)
+        ew[a == rate] = np.hstack([E[:, None], k * W])
+    rows = np.broadcast_to(r[:, None, None] + np.arange(q)[None, :, None] * n_x, ew.shape).ravel()
+    cols = np.broadcast_to(r[:, None, None] + np.arange(q + 2)[None, None, :] * n_x, ew.shape).ravel()
+    nz = ew.ravel() != 0.0
+    B = ca.DM.triplet(rows[nz].tolist(), cols[nz].tolist(), ca.DM(ew.ravel()[nz]), n_x * q, n_x * (q + 2))
+    x = sym.sym("x", n_x)
+    Z = [sym.sym(f"z{m}", len(idx), q + 1) for m, idx in groups]
+    w = sym.sym("w", n_w, q + 1)
+    G = 0
+    for J, zm in zip(jz, Z):
+        G = G + ca.mtimes(J, zm)
+    if n_w and jw.nnz():
+        G = G + ca.mtimes(jw, w)
+    if np.any(g0):
+        G = G + ca.repmat(ca.DM(g0), 1, q + 1)
+    Y = ca.reshape(ca.mtimes(B, ca.vec(ca.horzcat(x, G))), n_x, q)
+    return ca.Function("graded_step", [x, *Z, w], [Y], ["x", *[f"z{m}" for m, _ in groups], "w"], ["Y"])
+
+
+def _period_function(funcs, groups, n_x, n_w, q):
+    """The steps of one period chained: ``period(x, Z_m..., W) -> Y`` (n_x x S q)."""
+    C = len(funcs) * q
+    x = ca.MX.sym("x", n_x)
+    Z = [ca.MX.sym(f"Z{m}", len(idx), C + 1) for m, idx in groups]
+    W = ca.MX.sym("W", n_w, C + 1)
+    ys, xc = [], x
+    for j, fn in enumerate(funcs):
+        sl = slice(j * q, j * q + q + 1)
+        Y = fn(xc, *[zm[:, sl] for zm in Z], W[:, sl])
+        ys.append(Y)
+        xc = Y[:, q - 1]
+    return ca.Function("graded_period", [x, *Z, W], [ca.horzcat(*ys)], ["x", *[f"Z{m}" for m, _ in groups], "W"],
+                       ["Y"])
+
+
+def run_graded(plan: GradedPlan, x0: np.ndarray, check) -> tuple[np.ndarray, int]:
+    """Run `plan` from `x0` (and its history): the saved states (n_x, n_saved) and the number of steps.
+
+    Parameters
+    ----------
+    plan : GradedPlan
+        The built method.
+    x0 : ndarray
+        The state at ``t = 0``.
+    check : callable
+        ``check(block, t_first, dt)``: raises on non-finite or too large saved states.
+
+    Returns
+    -------
+    states : ndarray, shape (n_x, n_saved)
+        At ``0, e h, 2 e h, ...`` (``e = settings.save_every``) up to the first multiple at or after the horizon.
+    steps : int
+        Steps taken (graded and coarse).
+
+    Notes
+    -----
+    Solves eqs. (25)-(27) of Palafox & Spong by the method of the module docstring.
+    """
+    settings, model = plan.settings, plan.model
+    h, P, every, C, H = plan.h, plan.period_steps, settings.save_every, plan.period_columns, plan.history_columns
+    n_coarse = every * -(-int(np.ceil(settings.horizon / h - 1e-9)) // every)
+    n_per = -(-n_coarse // P)
+    # Arrays are held transposed (one row per column of casadi's column-major matrices), so casadi reads and
+    # writes them in place through a FunctionBuffer: converting DMs to numpy costs ~50 ns per number, which
+    # was a fifth of the run at N = 3.
+    if model.has_history:
+        T0 = P * h
+        offs = plan.node_offsets()
+        n_hist = H // C
+        t_hist = np.concatenate([[-n_hist * T0]] + [(-n_hist + i) * T0 + offs for i in range(n_hist)])
+        window = np.ascontiguousarray(model.history_values(t_hist)[0].T)
+        window[H] = x0
+    else:
+        window = np.repeat(np.asarray(x0, dtype=float)[None, :], H + 1, axis=0)
+    check(x0[:, None], 0.0, every * h)
+    # Segments of one size K (one casadi function, one compile), the last padded past the horizon and trimmed.
+    k_max = max(1, min(n_per, 32, max(2, settings.segment_steps // max(1, len(plan.steps)))))
+    n_seg = -(-n_per // k_max)
+    K = -(-n_per // n_seg)
+    n_per = n_seg * K
+    per_saved = P // every
+    saved = np.empty((n_per * per_saved + 1, plan.n_x))  # transposed: row j is saved point j
+    saved[0] = x0
+    nxt = np.empty_like(window)
+    buf, trigger = plan.segment(K).buffer()
+    buf.set_arg(0, memoryview(window))
+    buf.set_res(1, memoryview(nxt))
+    iterator = range(0, n_per, K)
+    if settings.progress:
+        from tqdm import tqdm
+        iterator = tqdm(iterator, desc="segments", unit="segment")
+    for i in iterator:
+        w = np.ascontiguousarray(plan.stage_inputs(i, K).T)
+        a, b = 1 + i * per_saved, 1 + (i + K) * per_saved
+        buf.set_arg(1, memoryview(w))
+        buf.set_res(0, memoryview(saved[a:b]))
+        trigger()
+        window[...] = nxt
+        check(saved[a:min(b, n_coarse // every + 1)].T, (i * P + every) * h, every * h)  # up to the horizon
+    return saved[:n_coarse // every + 1].T.copy(), n_per * len(plan.steps)
