@@ -16,7 +16,9 @@ Step. On a step of length ``k`` from ``t_n``, ``g`` is replaced by its Lagrange 
 period and every delay is a whole number of periods, each delayed value at a node is the value stored at the
 same node one delay earlier: nothing is interpolated from the past. The method is the exponential Lagrange
 method applied to the method-of-steps ODE of the intervals ``(y_0, ..., y_k)``, ``y_j(s) = x(j T0 + s)``, which
-is block triangular, so its error is ``O(k^(q + 1))`` (order 9 at the default ``q = 8``; measured in the tests).
+is block triangular, so its error is ``O(k^(q + 1))``; for even ``q`` the nodes are symmetric with a
+midpoint, and (as for Simpson's rule) the order is ``q + 2`` where ``a k`` is small: order 10 at the default
+``q = 8`` on non-stiff steps (both measured in the tests).
 The node values of the stiff components are exact for the homogeneous decay, so no step is limited by
 stability. The weights come from the phi-functions, evaluated with mpmath at 50 digits (their closed forms
 cancel badly in float64); the gains are fixed when the plan is built, as for ``"expo"``.
@@ -246,6 +248,17 @@ class GradedPlan:
         self._segments[K] = fun
         return fun
 
+    def segment_periods(self, n_periods: int) -> tuple[int, int]:
+        """``(K, n_seg)``: `n_periods` periods run as ``n_seg`` segments of ``K`` periods each (``K n_seg >= n``).
+
+        One segment size means one casadi function (and one C compile); the last segment runs past the
+        horizon by fewer than ``n_seg`` periods, which are dropped. ``K`` is at most 32 periods and about
+        ``settings.segment_steps`` steps.
+        """
+        k_max = max(1, min(n_periods, 32, max(2, self.settings.segment_steps // len(self.steps))))
+        n_seg = -(-n_periods // k_max)
+        return -(-n_periods // n_seg), n_seg
+
     def stage_inputs(self, period0: int, K: int) -> np.ndarray:
         """The exogenous inputs at the node times of periods ``period0 .. period0 + K - 1``: (n_w, K S q + 1)."""
         T0 = self.period_steps * self.h
@@ -415,10 +428,7 @@ def run_graded(plan: GradedPlan, x0: np.ndarray, check) -> tuple[np.ndarray, int
     else:
         window = np.repeat(np.asarray(x0, dtype=float)[None, :], H + 1, axis=0)
     check(x0[:, None], 0.0, every * h)
-    # Segments of one size K (one casadi function, one compile), the last padded past the horizon and trimmed.
-    k_max = max(1, min(n_per, 32, max(2, settings.segment_steps // max(1, len(plan.steps)))))
-    n_seg = -(-n_per // k_max)
-    K = -(-n_per // n_seg)
+    K, n_seg = plan.segment_periods(n_per)
     n_per = n_seg * K
     per_saved = P // every
     saved = np.empty((n_per * per_saved + 1, plan.n_x))  # transposed: row j is saved point j

@@ -1,0 +1,169 @@
+"""The graded exponential method ``expo-graded`` (issue 4's speed targets): exactness, order, mesh, errors."""
+
+import mpmath
+import numpy as np
+import pytest
+import sympy as sp
+
+from teleop_analysis.graph import paper_graph
+from teleop_analysis.model.nonlinear_network import network_model
+from teleop_analysis.network import History, Network
+from teleop_analysis.sim import Settings, SimulationDivergedError, build_plan, simulate
+from teleop_analysis.sim.batch import horizon_function, sensitivity, sweep
+from teleop_analysis.sim.exact import linear_exact
+from teleop_analysis.sim.graded import GRADE_FIRST, GRADE_RATIO, _weights, graded_steps
+
+START = {"m": (0.4, -0.2), "f": (0.0, 0.0)}
+
+
+def _net(n_robots=3, gain=10.0, **kw):
+    g = paper_graph(n_robots, gain, **kw)
+    rng = np.random.default_rng(7)
+    start = {k: tuple(rng.uniform(-3, 5, 2)) for k in g.names}
+    start.update({k: v for k, v in START.items() if k in g.names})
+    return Network.from_graph(g, start)
+
+
+def _error(net, res, t_end):
+    """Max error of `res` against the exact matrix-exponential solution, at its points up to `t_end`."""
+    q0 = net.initial_outputs()
+    every = res.times[1] - res.times[0]
+    tau = min(T for T, _ in net.graph.linear_matrices()[1])
+    per = int(round(tau / every))
+    cols = [linear_exact(net.graph, q0[:, c], t_end, per)[1] for c in (0, 1)]
+    n = cols[0].shape[0]
+    got = np.stack([res.outputs[k][:n] for k in res.nodes], axis=1)
+    return float(max(np.abs(got[..., c] - cols[c]).max() for c in (0, 1)))
+
+
+@pytest.mark.parametrize("n_robots", [3, 30])
+def test_graded_meets_1e9_against_the_exact_solution_on_stiff_networks(n_robots):
+    # Rates 40 and 310 1/s (N = 3, 30): h * rate = 2 and 15.5, so the mesh is graded after every breakpoint.
+    net = _net(n_robots)
+    res = simulate(net, Settings(horizon=2.0, step=0.05, method="expo-graded"))
+    assert res.info["graded_steps"] > 1 and res.method == "expo-graded"
+    err = _error(net, res, 2.0)
+    # Degree 8 (order 9) at h = 0.05 s: the benchmark's accuracy target 1e-9 on [0, 10] (measured here 3e-12 and
+    # 3e-10 on [0, 10]); round-off of the exact reference is ~1e-13, so the bound can fail only by a real error.
+    assert err < 1e-9, err
+
+
+@pytest.mark.parametrize("degree,order", [(3, 4), (4, 6)])
+def test_graded_order_is_degree_plus_one_or_two(degree, order):
+    # Gain 1 1/s: rates <= 2 1/s, so h * rate <= 0.5 and the mesh is uniform: a clean order measurement.
+    net = _net(2, gain=1.0)
+    steps = [0.25, 0.125, 0.0625, 0.03125]
+    errors = []
+    for h in steps:
+        res = simulate(net, Settings(horizon=2.0, step=h, method="expo-graded", degree=degree))
+        assert res.info["graded_steps"] == 1
+        errors.append(_error(net, res, 2.0))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    # Lagrange forcing of degree q integrated exactly: local error O(h^(q + 2)), global O(h^(q + 1)). For even q
+    # the Chebyshev-Lobatto nodes are symmetric with a midpoint, so (as for Simpson's rule) the end-point rule is
+    # exact one degree higher while the weight exp(-a h (1 - th)) is nearly flat (a h small): order q + 2. The
+    # errors stay far above round-off (1e-14), so each halving must divide them by about 2^order.
+    assert errors[-1] > 1e-13, errors
+    assert np.all((orders > order - 0.4) & (orders < order + 0.6)), f"errors {errors}, orders {orders}"
+
+
+def test_graded_with_unequal_delays_matches_exact():
+    # Robot delays 0.5, 1.0, 1.5 s: breakpoints on multiples of the period 0.5 s (the delays' gcd).
+    net = _net(3, robot_delays=(0.5, 1.0, 1.5))
+    res = simulate(net, Settings(horizon=3.0, step=0.05, method="expo-graded"))
+    assert res.info["period_steps"] == 10
+    err = _error(net, res, 3.0)
+    assert err < 1e-9, err  # as for the equal delays above
+
+
+def test_graded_with_a_given_history_matches_the_method_of_steps():
+    # History functions on [-T, 0] (smooth): on [0, T] the delayed terms are the history, so the exact solution is
+    # the variation-of-constants integral, written here from (25)-(27) with sympy (not from the package).
+    K, T = sp.Integer(10), sp.Rational(1, 2)
+    t, s = sp.symbols("t s", real=True)
+    hist = {"m": 1 + t, "f": -2 * sp.exp(2 * t), "r1": 3 + t ** 2}
+    a = {"m": 2 * K, "f": 2 * K, "r1": K}
+    nbrs = {"m": ["f"], "f": ["m", "r1"], "r1": ["f"]}
+    exact = {}
+    for i in a:
+        g = sum(K * hist[j].subs(t, s - T) for j in nbrs[i])
+        x = sp.exp(-a[i] * t) * hist[i].subs(t, 0) + sp.integrate(sp.exp(-a[i] * (t - s)) * g, (s, 0, t))
+        exact[i] = sp.lambdify(t, x, "numpy")
+    net = Network.from_graph(paper_graph(1), {k: (0.0, 0.0) for k in hist},
+                             history=History.from_expressions({f"{k}.x": str(e) for k, e in hist.items()}))
+    res = simulate(net, Settings(horizon=0.5, step=0.05, method="expo-graded"))
+    err = max(np.abs(res.outputs[k][:, 0] - exact[k](res.times)).max() for k in hist)
+    # Degree 8 at h = 0.05 s on forcing that is polynomial or exp(2t) (its degree-8 Lagrange error is
+    # ~ (2 h)^9 / 9! ~ 1e-15 per step): the run is exact to round-off of the weights (~1e-13 on values of size 3).
+    assert err < 1e-11, err
+
+
+def test_graded_mesh_is_geometric_after_breakpoints():
+    h, rate = 0.05, 3010.0
+    steps = graded_steps(h, rate, 10)
+    n_graded = len(steps) - 9
+    assert steps[0] == pytest.approx(GRADE_FIRST / rate, rel=1e-15)
+    for k0, k1 in zip(steps[:n_graded - 2], steps[1:n_graded - 1]):
+        assert k1 / k0 == pytest.approx(GRADE_RATIO, rel=1e-12)
+    # The last graded step ends exactly on the coarse grid, and is at least 1/ratio of the geometric next one.
+    assert sum(steps[:n_graded]) == pytest.approx(h, rel=1e-14, abs=0)
+    assert steps[n_graded - 1] >= steps[n_graded - 2] / GRADE_RATIO
+    assert steps[n_graded:] == [h] * 9
+    assert graded_steps(0.05, 10.0, 4) == [0.05] * 4  # h * rate = 0.5: the coarse step resolves the layer
+
+
+@pytest.mark.parametrize("a,k", [(0.0, 0.05), (40.0, 0.05), (3010.0, 0.05), (3010.0, 1.7e-4), (1e5, 0.1)])
+def test_weights_integrate_polynomial_forcing_exactly(a, k):
+    # x' = -a x + g(t) with g(t) = (t/k)^j: the step's node values must equal the exact integral, computed here by
+    # mpmath quadrature at 30 digits, independently of the phi-functions the weights use.
+    q = 6
+    E, W = _weights(a, k, q)
+    c = (1 - np.cos(np.pi * np.arange(q + 1) / q)) / 2
+    for j in (0, 3, q):
+        for i in range(1, q + 1):
+            with mpmath.workdps(30):
+                ci = mpmath.mpf(c[i])
+                exact = k * mpmath.quad(lambda th: mpmath.exp(-a * k * (ci - th)) * th ** j, [0, ci])
+            got = k * float(W[i - 1] @ c ** j)
+            # Relative to the integral's scale k * c_i: float64 weights from 50-digit phi-functions (1e-15 each).
+            assert abs(got - float(exact)) <= 1e-13 * k * max(c[i], 1e-3), (i, j, got, exact)
+        assert E[-1] == pytest.approx(np.exp(-a * k), rel=1e-14, abs=1e-300)
+
+
+def test_graded_saving_and_compiling_do_not_change_the_run():
+    net = _net(3)
+    base = Settings(horizon=1.23, step=0.05, method="expo-graded")
+    full = simulate(net, base)
+    # The grid ends at the first saved point at or after the horizon: 1.25 s.
+    assert full.times[-1] == pytest.approx(1.25, abs=1e-12) and len(full.times) == 26
+    half = simulate(net, base.replace(save_every=5))
+    np.testing.assert_array_equal(half.state, full.state[::5])  # same arithmetic, fewer points kept
+    compiled = simulate(net, base.replace(compile=True))
+    # The C code does the same operations in the same order up to the compiler's reassociation (-O1 does not
+    # reassociate floating point): equal to round-off.
+    np.testing.assert_allclose(compiled.state, full.state, rtol=0, atol=1e-13)
+
+
+def test_graded_refuses_what_it_cannot_do():
+    net = _net(1)
+    settings = Settings(horizon=1.0, step=0.05, method="expo-graded")
+    with pytest.raises(ValueError, match="'expo-graded' fixes the gains"):
+        simulate(net, settings, parameters=[1.0] * 5)
+    with pytest.raises(ValueError, match="expo-graded.*affine with a diagonal"):
+        simulate(_net(1, delay=0.0), settings)
+    with pytest.raises(ValueError, match="settings.degree must be an integer from 2 to 12"):
+        Settings(method="expo-graded", degree=1)
+    with pytest.raises(ValueError, match="'expo-graded' has no batched form"):
+        sweep(net, settings)
+    with pytest.raises(ValueError, match="'expo-graded' fixes the gains at build time"):
+        sensitivity(net, settings)
+    with pytest.raises(ValueError, match="no whole-horizon casadi graph"):
+        horizon_function(build_plan(network_model(net, "linear"), settings))
+    with pytest.raises(ValueError, match="settings.step = 0.07 s does not divide"):
+        simulate(net, settings.replace(step=0.07))
+
+
+def test_graded_stops_with_a_clear_error_on_divergence():
+    net = _net(1)
+    with pytest.raises(SimulationDivergedError, match=r"t = 0 s in node m .*method expo-graded"):
+        simulate(net, Settings(horizon=1.0, step=0.05, method="expo-graded", divergence_limit=0.1))
