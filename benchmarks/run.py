@@ -36,7 +36,7 @@ from teleop_analysis.network import Network, load_network  # noqa: E402
 from teleop_analysis.sim import Settings, build_plan, simulate, stiffness_rate, sweep  # noqa: E402
 from teleop_analysis.sim.exact import linear_exact  # noqa: E402
 from teleop_analysis.model import network as _lin, nonlinear_network as _nn  # noqa: E402
-from teleop_analysis.sim import core as _core  # noqa: E402
+from teleop_analysis.sim import core as _core, graded as _graded  # noqa: E402
 
 K, T, T_END, T_ACC = 10.0, 0.5, 100.0, 10.0
 ROWS: list[str] = []
@@ -84,6 +84,8 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END):
     _core._build_plan.cache_clear()
     _nn._build.cache_clear()
     _lin.linear_network_model.cache_clear()
+    _graded._weights.cache_clear()
+    _graded._lagrange_mp.cache_clear()
     t0 = time.perf_counter()
     # Results every 0.05 s, like the peers' output (save_every divides every delay at these steps).
     settings = Settings(horizon=horizon, step=h, method=method, compile=compile_,
@@ -91,11 +93,14 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END):
     model = network_model(net, "linear")
     plan = build_plan(model, settings)
     n_steps = int(round(horizon / h))
-    n_int = -(-n_steps // plan.L)
-    k = max(1, min(n_int, 32, max(4, settings.segment_steps // plan.L)))  # as simulate does
-    plan.segment(k)
-    if n_int % k:
-        plan.segment(n_int % k)
+    if method == "expo-graded":  # as run_graded does: one segment size
+        plan.segment(plan.segment_periods(-(-n_steps // plan.period_steps))[0])
+    else:
+        n_int = -(-n_steps // plan.L)
+        k = max(1, min(n_int, 32, max(4, settings.segment_steps // plan.L)))  # as simulate does
+        plan.segment(k)
+        if n_int % k:
+            plan.segment(n_int % k)
     setup = time.perf_counter() - t0
     t1 = time.perf_counter()
     res = simulate(net, settings)
@@ -115,7 +120,7 @@ def _err(values, exact):
 
 def linear(sizes, skip_slow):
     _row("N", "solver", "settings", "max error on [0, 10]", "setup (s)", "run on [0, 100] (s)",
-         "run / our fastest accurate row")
+         "run / our fastest row at <= 1e-9")
     _row(*["---"] * 7)
     for n in sizes:
         g = paper_graph(n, K, T)
@@ -123,33 +128,33 @@ def linear(sizes, skip_slow):
         net = Network.from_graph(g, {name: tuple(q0[i]) for i, name in enumerate(g.names)})
         exact = _exact(n, q0)
         rate = stiffness_rate(network_model(net, "linear"))
-        # Our step: for each method, the largest of T/100 .. T/800 meeting 1e-9 on [0, 10].
-        best = None
-        big = n >= 300  # keep the run short: the largest size is timed on [0, 10] and multiplied by 10
-        subs = (200, 1600) if big else (100, 200, 400, 500, 600, 800)
-        scale, note = (10, " (x10)") if big else (1, "")
-        for method in ("expo", "gauss2"):
+        # Our step: for each method, the largest of its list meeting 1e-9 on [0, 10] (or the finest tried).
+        best, best4 = None, None  # the fastest row at <= 1e-9 (else the most accurate); the order-4 methods'
+        big = n >= 300  # keep the order-4 runs short: the largest size is timed on [0, 10] and multiplied by 10
+        subs4 = (200, 1600) if big else (100, 200, 400, 500, 600, 800)
+        for method in ("expo-graded", "expo", "gauss2"):
+            graded = method == "expo-graded"
+            subs = (10, 20) if graded else subs4  # expo-graded: h = 0.05 s or 0.025 s (results every 0.05 s)
+            scale, note = (10, " (x10)") if big and not graded else (1, "")
             for n_sub in subs:
                 h = T / n_sub
                 _, _, res = _ours(net, h, method, horizon=T_ACC)
                 err = _err(_sample(res, int(round(0.05 / h))), exact)
                 if err <= 1e-9 or n_sub == subs[-1]:
                     break
-            horizon = T_ACC if big else T_END
+            horizon = T_ACC if big and not graded else T_END
             setup, run, _ = _ours(net, h, method, horizon=horizon)
             setup_c, run_c, _ = _ours(net, h, method, compile_=True, horizon=horizon)
             run, run_c = scale * run, scale * run_c
+            label_m = f"{method}, degree 8, h = T/{n_sub}" if graded else f"{method}, h = T/{n_sub}"
             for label, su, rn in (("casadi (ours)", setup, run), ("casadi (ours, JIT to C)", setup_c, run_c)):
-                _row(n, label, f"{method}, h = T/{n_sub}", f"{err:.1e}", f"{su:.2f}", f"{rn:.3f}{note}", "")
-            if best is None or min(run, run_c) < best[0]:
-                best = (min(run, run_c), h)
-        ours, h = best
-        # Ours at about JiTCDDE's accuracy (T/50, expo), for an equal-accuracy comparison.
-        _, _, res = _ours(net, T / 50, "expo", horizon=T_ACC)
-        err50 = _err(_sample(res, int(round(0.05 / (T / 50)))), exact)
-        setup50, run50, _ = _ours(net, T / 50, "expo", compile_=True, horizon=T_ACC if big else T_END)
-        _row(n, "casadi (ours, JIT to C)", "expo, h = T/50", f"{err50:.1e}", f"{setup50:.2f}",
-             f"{scale * run50:.3f}{note}", "")
+                _row(n, label, label_m, f"{err:.1e}", f"{su:.2f}", f"{rn:.4f}{note}", "")
+            key = (err > 1e-9, min(run, run_c) if err <= 1e-9 else err)
+            if best is None or key < best[0]:
+                best = (key, min(run, run_c))
+            if not graded and (best4 is None or min(run, run_c) < best4[0]):
+                best4 = (min(run, run_c), h)
+        ours, h = best[1], best4[1]
         # numpy RK4: the same h if RK4-stable, else the largest stable T/n_sub.
         hn = h
         while hn * rate > 2.785:
