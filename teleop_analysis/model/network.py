@@ -111,10 +111,12 @@ def linear_network_model(graph: Graph) -> LinearNetworkModel:
     anchors = {k: sp.Symbol(f"Ko_{k}", positive=True) for k, g in graph.anchors.items() if g > 0}
     rhs = {}
     for k in graph.names:
-        expr = sp.zeros(2, 1)
-        for j, _, _ in graph.neighbours(k):
-            expr += gains[(k, j)] * (delayed[(k, j)] - outputs[k])
+        # One Add per coordinate from the list of terms (adding them one by one re-sorts the growing sum: O(N^2)
+        # term comparisons at the formation of N robots, ~1 s at N = 300). The same canonical expression.
+        terms = [[gains[(k, j)] * (delayed[(k, j)][c] - outputs[k][c]) for j, _, _ in graph.neighbours(k)]
+                 for c in range(2)]
         if k in anchors:
-            expr -= anchors[k] * outputs[k]
-        rhs[k] = expr
+            for c in range(2):
+                terms[c].append(-anchors[k] * outputs[k][c])
+        rhs[k] = sp.Matrix([sp.Add(*terms[c]) for c in range(2)])
     return LinearNetworkModel(graph, outputs, delayed, gains, delays, anchors, rhs)
