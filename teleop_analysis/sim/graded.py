@@ -314,10 +314,12 @@ def build_graded(model: DelayedNetworkModel, settings: Settings, h: float, f: ca
     Z = [ca.SX.sym(f"z{m}", len(i)) for m, i in groups]
     Wsym, Psym = ca.SX.sym("w", n_w), ca.SX.sym("p", len(p_values))
     rhs = f(X, *Z, Wsym, Psym)
-    jac = ca.jacobian(rhs, X)
     lin_vars = ca.vertcat(X, *Z, Wsym)
-    if (not groups or ca.depends_on(jac, lin_vars) or not (jac.sparsity().is_diag() or jac.nnz() == 0)
-            or ca.depends_on(ca.jacobian(rhs, lin_vars), lin_vars)):
+    jall = ca.jacobian(rhs, lin_vars)  # one Jacobian, split by columns below
+    cuts = np.cumsum([0, n_x] + [z.numel() for z in Z] + [n_w]).tolist()
+    blocks = ca.horzsplit(jall, cuts)
+    jac = blocks[0]
+    if (not groups or ca.depends_on(jall, lin_vars) or not (jac.sparsity().is_diag() or jac.nnz() == 0)):
         raise ValueError("settings.method = 'expo-graded' needs a network whose rhs is affine with a diagonal "
                          "undelayed part (the linear level with every coupling delayed): use rk4 or gauss2")
     pv = ca.DM(p_values)
@@ -326,8 +328,8 @@ def build_graded(model: DelayedNetworkModel, settings: Settings, h: float, f: ca
         return ca.DM(ca.evalf(ca.substitute(expr, Psym, pv)))
 
     a = -np.asarray(numeric(ca.diag(jac))).ravel() if jac.nnz() else np.zeros(n_x)
-    jz = [numeric(ca.jacobian(rhs, z)) for z in Z]
-    jw = numeric(ca.jacobian(rhs, Wsym)) if n_w else None
+    jz = [numeric(b) for b in blocks[1:1 + len(Z)]]
+    jw = numeric(blocks[-1]) if n_w else None
     zero = ca.DM.zeros(lin_vars.numel())
     g0 = np.asarray(ca.evalf(ca.substitute(ca.substitute(rhs, Psym, pv), lin_vars, zero))).ravel()
     period_steps = math.gcd(*[m for m, _ in groups])
