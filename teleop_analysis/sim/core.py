@@ -7,7 +7,8 @@ the smallest positive delay), whose delayed inputs all lie in earlier intervals 
 columns (no shift register is copied). For the linear network with the ``expo`` method and 40 states or more,
 the step is a few sparse matrix products (the exact Jacobians of the generated affine rhs). A Python loop,
 or a casadi graph of nested calls (`horizon_function`, for sweeps and sensitivities),
-chains the intervals.
+chains the intervals. The ``"expo-graded"`` method (`teleop_analysis.sim.graded`) keeps this layout on a mesh
+graded after each breakpoint, storing the state at every interpolation node instead of derivatives.
 
 Delayed values between grid points (RK4's half steps, the Gauss nodes) come from the cubic Hermite
 interpolant of the stored values and derivatives, accurate to O(h^4), so the measured order is 4. Each step
