@@ -42,6 +42,23 @@ K, T, T_END, T_ACC = 10.0, 0.5, 100.0, 10.0
 ROWS: list[str] = []
 
 
+def _best(fn, repeat=3, limit=2.0):
+    """``(seconds, result)``: the fastest of `repeat` calls of `fn` (one call if it takes more than `limit` s).
+
+    The same rule for every solver: a single short timing on this shared machine varies by up to 2x (first-call
+    effects, other jobs), the minimum much less.
+    """
+    best, out = None, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        dt = time.perf_counter() - t0
+        best = dt if best is None else min(best, dt)
+        if dt > limit:
+            break
+    return best, out
+
+
 def _row(*cells):
     line = "| " + " | ".join(str(c) for c in cells) + " |"
     ROWS.append(line)
@@ -76,10 +93,11 @@ def _exact(n_robots, q0):
     return out
 
 
-def _ours(net, h, method="auto", compile_=False, horizon=T_END):
+def _ours(net, h, method="auto", compile_=False, horizon=T_END, repeat=3):
     """Setup and run times of our simulator, and its outputs (n_t, n, 2).
 
-    Setup starts from empty caches: sympy model generation, casadi build, segment build (and C compile).
+    Setup starts from empty caches: sympy model generation, casadi build, segment build (and C compile);
+    run is the fastest of `repeat` runs (`_best`).
     """
     _core._build_plan.cache_clear()
     _nn._build.cache_clear()
@@ -102,9 +120,7 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END):
         if n_int % k:
             plan.segment(n_int % k)
     setup = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    res = simulate(net, settings)
-    run = time.perf_counter() - t1
+    run, res = _best(lambda: simulate(net, settings), repeat)
     return setup, run, res
 
 
@@ -138,7 +154,7 @@ def linear(sizes, skip_slow):
             scale, note = (10, " (x10)") if big and not graded else (1, "")
             for n_sub in subs:
                 h = T / n_sub
-                _, _, res = _ours(net, h, method, horizon=T_ACC)
+                _, _, res = _ours(net, h, method, horizon=T_ACC, repeat=1)
                 err = _err(_sample(res, int(round(0.05 / h))), exact)
                 if err <= 1e-9 or n_sub == subs[-1]:
                     break
@@ -159,32 +175,26 @@ def linear(sizes, skip_slow):
         hn = h
         while hn * rate > 2.785:
             hn = T / (int(round(T / hn)) * 2)
-        t0 = time.perf_counter()
-        _, vals = numpy_rk4(g, q0, T_ACC, hn, int(round(0.05 / hn)))
-        t_acc = time.perf_counter() - t0
+        t_acc, (_, vals) = _best(lambda: numpy_rk4(g, q0, T_ACC, hn, int(round(0.05 / hn))))
         err_np = _err(vals, exact)
         if n >= 300 or skip_slow:
             run_np, note = 10 * t_acc, " (x10)"
         else:
-            t0 = time.perf_counter()
-            numpy_rk4(g, q0, T_END, hn, 1000)
-            run_np, note = time.perf_counter() - t0, ""
+            run_np, _ = _best(lambda: numpy_rk4(g, q0, T_END, hn, 1000))
+            note = ""
         _row(n, "numpy RK4 method of steps", f"h = T/{int(round(T / hn))}", f"{err_np:.1e}", "0",
              f"{run_np:.2f}{note}", f"{run_np / ours:.1f}")
         if n <= 30:
             times = np.arange(len(exact)) * 0.05
-            t0 = time.perf_counter()
-            vals = ddeint_run(g, q0, times)
-            t_dd = time.perf_counter() - t0
+            t_dd, vals = _best(lambda: ddeint_run(g, q0, times))
             _row(n, "ddeint", "default (odeint, interpolated past)", f"{_err(vals, exact):.1e}", "0",
                  f"{10 * t_dd:.2f} (x10)", f"{10 * t_dd / ours:.1f}")
         for label, cse, tol in (("JiTCDDE default", False, None), ("JiTCDDE rtol = atol = 1e-10, do_cse", True, 1e-10)):
             dde, compile_s = jitcdde_setup(g, do_cse=cse)
             times = np.arange(len(exact)) * 0.05
             long = n >= 300
-            t0 = time.perf_counter()
-            vals = jitcdde_run(dde, q0, times if long else np.concatenate([times, [T_END]]), tol, tol)
-            run_j = time.perf_counter() - t0
+            run_j, vals = _best(lambda: jitcdde_run(dde, q0, times if long else np.concatenate([times, [T_END]]),
+                                                    tol, tol))
             run_j, note = (10 * run_j, " (x10)") if long else (run_j, "")
             _row(n, label, "adjust_diff past", f"{_err(vals[:len(times)], exact):.1e}", f"{compile_s:.2f}",
                  f"{run_j:.3f}{note}", f"{run_j / ours:.2f}")
