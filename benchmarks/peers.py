@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import time
 
+import warnings
+
 import numpy as np
 import scipy.sparse as sps
 
@@ -96,7 +98,9 @@ def jitcdde_setup(graph, do_cse=False):
 
 def jitcdde_run(dde, q0, times, rtol=None, atol=None):
     """Integrate a compiled JiTCDDE from the constant past `q0`; values at `times` (n_t, n, 2)."""
-    dde.constant_past(q0.ravel())
+    with warnings.catch_warnings():  # a repeated run replaces the past on purpose ("spline already contains points")
+        warnings.simplefilter("ignore", UserWarning)
+        dde.constant_past(q0.ravel())
     if rtol is not None:
         dde.set_integration_parameters(rtol=rtol, atol=atol)
     # step_on_discontinuities fails here (min_step reached at t = 0), so the past is made smooth at t = 0 by
