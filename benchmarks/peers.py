@@ -8,7 +8,6 @@ and run are timed separately by the caller.
 from __future__ import annotations
 
 import time
-
 import warnings
 
 import numpy as np
