@@ -11,7 +11,7 @@ from teleop_analysis.network import History, Network
 from teleop_analysis.sim import Settings, SimulationDivergedError, build_plan, simulate
 from teleop_analysis.sim.batch import horizon_function, sensitivity, sweep
 from teleop_analysis.sim.exact import linear_exact
-from teleop_analysis.sim.graded import GRADE_FIRST, GRADE_RATIO, _weights, graded_steps
+from teleop_analysis.sim.graded import GRADE_SAFETY, _weights, graded_steps
 
 START = {"m": (0.4, -0.2), "f": (0.0, 0.0)}
 
@@ -36,15 +36,16 @@ def _error(net, res, t_end):
     return float(max(np.abs(got[..., c] - cols[c]).max() for c in (0, 1)))
 
 
-@pytest.mark.parametrize("n_robots", [3, 30])
-def test_graded_meets_1e9_against_the_exact_solution_on_stiff_networks(n_robots):
-    # Rates 40 and 310 1/s (N = 3, 30): h * rate = 2 and 15.5, so the mesh is graded after every breakpoint.
+@pytest.mark.parametrize("n_robots,graded", [(3, False), (30, True)])
+def test_graded_meets_1e9_against_the_exact_solution_on_stiff_networks(n_robots, graded):
+    # Fastest rates 40 and 310 1/s (N = 3, 30) against the slowest 10 1/s: the mesh is graded after every
+    # breakpoint when GRADE_SAFETY * 10 < the fastest rate, i.e. at N = 30 and not at N = 3.
     net = _net(n_robots)
     res = simulate(net, Settings(horizon=2.0, step=0.05, method="expo-graded"))
-    assert res.info["graded_steps"] > 1 and res.method == "expo-graded"
+    assert (res.info["graded_cells"] > 0) == graded and res.method == "expo-graded"
     err = _error(net, res, 2.0)
-    # Degree 8 (order 9) at h = 0.05 s: the benchmark's accuracy target 1e-9 on [0, 10] (measured here 3e-12 and
-    # 3e-10 on [0, 10]); round-off of the exact reference is ~1e-13, so the bound can fail only by a real error.
+    # Degree 8 at h = 0.05 s: the benchmark's accuracy target 1e-9 on [0, 10] (measured 4e-11 and 1.4e-12 there);
+    # round-off of the exact reference is ~1e-13, so the bound can fail only by a real error.
     assert err < 1e-9, err
 
 
@@ -56,7 +57,7 @@ def test_graded_order_is_degree_plus_one_or_two(degree, order):
     errors = []
     for h in steps:
         res = simulate(net, Settings(horizon=2.0, step=h, method="expo-graded", degree=degree))
-        assert res.info["graded_steps"] == 1
+        assert res.info["graded_cells"] == 0
         errors.append(_error(net, res, 2.0))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     # Lagrange forcing of degree q integrated exactly: local error O(h^(q + 2)), global O(h^(q + 1)). For even q
@@ -65,6 +66,23 @@ def test_graded_order_is_degree_plus_one_or_two(degree, order):
     # errors stay far above round-off (1e-14), so each halving must divide them by about 2^order.
     assert errors[-1] > 1e-13, errors
     assert np.all((orders > order - 0.4) & (orders < order + 0.6)), f"errors {errors}, orders {orders}"
+
+
+def test_graded_mesh_keeps_the_order_on_a_stiff_network():
+    # N = 30: the formation's rate 310 1/s against 10 1/s; h * 310 = 7.8 at h = T/20, so most of the accuracy after
+    # each breakpoint comes from the graded steps, which shrink with h (graded_steps).
+    net, degree = _net(30), 5
+    errors = []
+    for n_sub in (10, 20, 40):
+        res = simulate(net, Settings(horizon=2.0, step=0.5 / n_sub, method="expo-graded", degree=degree))
+        assert res.info["graded_cells"] > 0
+        errors.append(_error(net, res, 2.0))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    # Measured order about q here (5.1 and 5.1 at q = 5; q + 1 on non-stiff steps, above): what matters is that
+    # halving h keeps dividing the error by ~2^q. A mesh graded independently of h (the first version, geometric
+    # from 0.5 / rate) stalled at ~1e-8 here whatever h. Errors stay far above round-off (1e-14).
+    assert errors[-1] > 1e-13, errors
+    assert np.all((orders > degree - 0.4) & (orders < degree + 1.6)), f"errors {errors}, orders {orders}"
 
 
 def test_graded_with_unequal_delays_matches_exact():
@@ -98,18 +116,28 @@ def test_graded_with_a_given_history_matches_the_method_of_steps():
     assert err < 1e-11, err
 
 
-def test_graded_mesh_is_geometric_after_breakpoints():
-    h, rate = 0.05, 3010.0
-    steps = graded_steps(h, rate, 10)
-    n_graded = len(steps) - 9
-    assert steps[0] == pytest.approx(GRADE_FIRST / rate, rel=1e-15)
-    for k0, k1 in zip(steps[:n_graded - 2], steps[1:n_graded - 1]):
-        assert k1 / k0 == pytest.approx(GRADE_RATIO, rel=1e-12)
-    # The last graded step ends exactly on the coarse grid, and is at least 1/ratio of the geometric next one.
-    assert sum(steps[:n_graded]) == pytest.approx(h, rel=1e-14, abs=0)
-    assert steps[n_graded - 1] >= steps[n_graded - 2] / GRADE_RATIO
-    assert steps[n_graded:] == [h] * 9
-    assert graded_steps(0.05, 10.0, 4) == [0.05] * 4  # h * rate = 0.5: the coarse step resolves the layer
+def test_graded_mesh_follows_its_mesh_function():
+    h, rate_max, rate_min, q, P = 0.05, 3010.0, 10.0, 8, 10
+    steps = graded_steps(h, rate_max, rate_min, q, P)
+    phi0, growth = GRADE_SAFETY * rate_min / rate_max, rate_max / (q + 1)
+    assert steps[0] == pytest.approx(h * phi0, rel=1e-15)
+    ends = np.cumsum(steps)
+    # Every coarse point j h is a mesh point (to round-off of the sums), and no step exceeds h.
+    for j in range(1, P + 1):
+        assert np.min(np.abs(ends - j * h)) < 1e-15, j
+    assert max(steps) <= h * (1 + 1e-15) and ends[-1] == pytest.approx(P * h, rel=1e-15)
+    # Inside a coarse step, each step is h phi(s) at its start, but the last one (0.25 to 1.25 of it).
+    starts = np.concatenate([[0.0], ends[:-1]])
+    on_cell_end = np.min(np.abs(ends[:, None] - h * np.arange(1, P + 1)[None, :]), axis=1) < 1e-15
+    want = h * np.minimum(1.0, phi0 * np.exp(growth * starts))
+    np.testing.assert_allclose(np.array(steps)[~on_cell_end], want[~on_cell_end], rtol=1e-12)
+    ratio = np.array(steps)[on_cell_end] / want[on_cell_end]
+    assert np.all((ratio >= 0.25 - 1e-12) & (ratio <= 1.25 + 1e-12)), ratio
+    # Halving h halves the steps at the same positions: the mesh refines everywhere (what keeps the order).
+    fine = graded_steps(h / 2, rate_max, rate_min, q, 2 * P)
+    assert fine[0] == pytest.approx(steps[0] / 2, rel=1e-15)
+    # No grading when the fastest rate is within GRADE_SAFETY of the slowest (N = 3: 40 against 10 1/s).
+    assert graded_steps(0.05, 40.0, 10.0, q, 4) == [0.05] * 4
 
 
 @pytest.mark.parametrize("a,k", [(0.0, 0.05), (40.0, 0.05), (3010.0, 0.05), (3010.0, 1.7e-4), (1e5, 0.1)])

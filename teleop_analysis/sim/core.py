@@ -338,7 +338,7 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
         from .graded import build_graded
         post_numpy = numpy_function([s for _, syms in inputs for s in syms],
                                     sp.Matrix([*outputs, *model.coupling.xreplace(sub)]))
-        return build_graded(model, settings, h, f, groups, post, post_numpy, info, rate, t_start)
+        return build_graded(model, settings, h, f, groups, post, post_numpy, info, t_start)
     levels, dfun = 1, None
     if method == "rk4":
         step = _rk4_step(f, groups, len(state), len(model.exogenous), h)

@@ -6,9 +6,10 @@ rate (diagonal, undelayed), ``g`` the delayed outputs of its neighbours and the 
 Mesh. The delays are whole multiples of the coarse step ``h`` (as for every method here), so every
 breakpoint of the solution lies on multiples of the *period* ``T0 = P h``, ``P`` the greatest common divisor
 of the delays in steps. After a breakpoint the fastest node relaxes in a boundary layer of width
-``1 / rate`` (0.3 ms for the formation of 300 robots, Sec. IV); a uniform grid must resolve it everywhere.
-Here only the first coarse step of each period is cut into geometric steps ``h0, 2 h0, 4 h0, ...`` with
-``h0 = 0.5 / rate`` (none if ``h * rate <= 0.75``); the same mesh repeats in every period.
+``1 / a_max`` (0.3 ms for the formation of 300 robots, Sec. IV); a uniform grid must resolve it everywhere.
+Here only the first coarse steps of each period are cut, by the mesh function of `graded_steps`: steps
+``h c (a_min / a_max) exp(a_max s / (q + 1))`` growing from the breakpoint until they reach ``h``; the same
+mesh repeats in every period, and every step is proportional to ``h``, so the order holds on stiff networks.
 
 Step. On a step of length ``k`` from ``t_n``, ``g`` is replaced by its Lagrange polynomial of degree ``q``
 (`Settings.degree`) at the Chebyshev-Lobatto nodes ``t_n + c_i k`` and integrated exactly:
@@ -16,9 +17,10 @@ Step. On a step of length ``k`` from ``t_n``, ``g`` is replaced by its Lagrange 
 period and every delay is a whole number of periods, each delayed value at a node is the value stored at the
 same node one delay earlier: nothing is interpolated from the past. The method is the exponential Lagrange
 method applied to the method-of-steps ODE of the intervals ``(y_0, ..., y_k)``, ``y_j(s) = x(j T0 + s)``, which
-is block triangular, so its error is ``O(k^(q + 1))``; for even ``q`` the nodes are symmetric with a
-midpoint, and (as for Simpson's rule) the order is ``q + 2`` where ``a k`` is small: order 10 at the default
-``q = 8`` on non-stiff steps (both measured in the tests).
+is block triangular, so on non-stiff steps its error is ``O(k^(q + 1))``; for even ``q`` the nodes are
+symmetric with a midpoint, and (as for Simpson's rule) the order is ``q + 2`` there: order 10 at the default
+``q = 8``. On the stiff paper network (N = 30, graded mesh) the measured order is about ``q`` (5.1 at q = 5);
+all three are measured in ``tests/test_sim_graded.py``.
 The node values of the stiff components are exact for the homogeneous decay, so no step is limited by
 stability. The weights come from the phi-functions, evaluated with mpmath at 50 digits (their closed forms
 cancel badly in float64); the gains are fixed when the plan is built, as for ``"expo"``.
@@ -45,44 +47,61 @@ from .settings import Settings
 
 __all__ = ["GradedPlan", "graded_steps"]
 
-GRADE_FIRST = 0.5  # the first step after a breakpoint, in units of the boundary layer's width 1 / rate
-GRADE_RATIO = 2.0  # each graded step twice the previous one
+GRADE_SAFETY = 4.0  # the mesh function's factor c (see `graded_steps`): 1 equidistributes the error bound
 _SPARSE_STATES = 40  # from this many states on, the step is built as casadi MX sparse products, not SX scalars
 
 
-def graded_steps(h: float, rate: float, period_steps: int) -> list[float]:
-    """The step lengths of one period of the graded mesh (s).
+def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period_steps: int) -> list[float]:
+    """The step lengths of one period of the graded mesh (s): ``k(s) = h min(1, phi(s))`` after a breakpoint.
 
     Parameters
     ----------
     h : float
-        The coarse step, s (> 0).
-    rate : float
-        The fastest node's rate, 1/s (>= 0); the boundary layers after each breakpoint are ``1 / rate`` wide.
+        The coarse step, s (> 0); every step is at most `h`, and every coarse point ``j h`` is a mesh point.
+    rate_max : float
+        The fastest node's rate ``a_max`` (1/s): after each breakpoint its component relaxes in a boundary
+        layer ``exp(-a_max s)``.
+    rate_min : float
+        The slowest node's positive rate ``a_min`` (1/s), the scale of the smooth part of the solution.
+    degree : int
+        The Lagrange degree ``q``.
     period_steps : int
         Coarse steps per period ``P`` (the breakpoints of (25)-(27) lie on multiples of ``P h``).
 
     Returns
     -------
     list of float
-        Geometric steps ``h0, 2 h0, ...`` (``h0 = 0.5 / rate``) filling the first coarse step, the last one
-        adjusted to end exactly at ``h``, then ``P - 1`` coarse steps. Just ``[h] * P`` if
-        ``h * rate <= 0.75`` (the layer is resolved by the coarse step already).
+        Steps ``k_i = h phi(s_i)`` with ``phi(s) = c (a_min / a_max) exp(a_max s / (q + 1))`` (``c`` =
+        `GRADE_SAFETY`) until ``phi`` reaches 1, then ``h``; within each coarse step the last step is adjusted
+        to end on ``j h`` (it is 0.25 to 1.25 times the one the mesh function gives). Just ``[h] * P`` if
+        ``c a_min >= a_max``.
 
     Notes
     -----
-    The breakpoints of eqs. (25)-(27) of Palafox & Spong with delays on the grid are multiples of the period.
+    Why this mesh function: the degree-``q`` interpolation error of the layer on a step of length ``k`` at
+    ``s`` is about ``(a_max k)^(q + 1) exp(-a_max s)``, that of the smooth part on a coarse step about
+    ``(a_min h)^(q + 1)``; ``k(s) = h phi(s)`` makes the two equal up to ``c^(q + 1)``. Every step is
+    proportional to ``h`` (at fixed positions ``s``), so the error keeps falling as a power of ``h`` (measured
+    order about ``q`` on the stiff paper network) instead of stalling at the layer's resolution; the layer costs about ``(q + 1) / (c a_min h)`` extra steps per period,
+    whatever ``a_max``. For the breakpoints of eqs. (25)-(27) of Palafox & Spong with delays on the grid.
     """
+    if not (rate_max > 0 and rate_min > 0) or GRADE_SAFETY * rate_min >= rate_max:
+        return [h] * period_steps
+    phi0, growth = GRADE_SAFETY * rate_min / rate_max, rate_max / (degree + 1)
     steps: list[float] = []
-    if rate > 0:
-        t, k = 0.0, GRADE_FIRST / rate
-        while t + k * (1 + 1 / GRADE_RATIO) < h:  # leave at least k / ratio for the last, adjusted step
+    for j in range(period_steps):
+        start, end = j * h, (j + 1) * h
+        if phi0 * math.exp(growth * start) >= 1:
+            return steps + [h] * (period_steps - j)
+        t = start
+        while True:
+            k = h * min(1.0, phi0 * math.exp(growth * t))
+            if t + 1.25 * k >= end:  # what is left is at most 1.25 k: one last step, ending on the coarse point
+                steps.append(end - t)
+                break
             steps.append(k)
             t += k
-            k *= GRADE_RATIO
-        if steps:
-            steps.append(h - t)
-    return (steps or [h]) + [h] * (period_steps - 1)
+    return steps
 
 
 def _nodes_mp(q: int):
@@ -157,6 +176,8 @@ class GradedPlan:
         Coarse steps per period ``P`` (gcd of the delays in steps).
     steps : list of float
         The step lengths of one period (`graded_steps`); ``len(steps) = S``.
+    cell_ends : list of int
+        For each coarse point ``j h`` of the period (``j = 1 .. P``), the index of the step ending on it.
     degree : int
         ``q``: nodes 1..q stored per step, so ``S q`` node columns per period.
     period : casadi.Function
@@ -177,6 +198,7 @@ class GradedPlan:
     groups: list
     period_steps: int
     steps: list
+    cell_ends: list
     degree: int
     period: ca.Function
     post: ca.Function
@@ -209,9 +231,8 @@ class GradedPlan:
 
     def saved_columns(self) -> list[int]:
         """Columns of one period's node values (0-based, after its left end) at the saved coarse points."""
-        first = len(self.steps) - self.period_steps + 1  # steps covering the first coarse step
         every = self.settings.save_every
-        return [(first + k - 1) * self.degree - 1 for k in range(every, self.period_steps + 1, every)]
+        return [(self.cell_ends[k - 1] + 1) * self.degree - 1 for k in range(every, self.period_steps + 1, every)]
 
     def segment(self, K: int) -> ca.Function:
         """``K`` periods chained as nested casadi calls: ``seg(Xw, W) -> (X_saved, Xw_next)`` (cached).
@@ -268,7 +289,7 @@ class GradedPlan:
 
 
 def build_graded(model: DelayedNetworkModel, settings: Settings, h: float, f: ca.Function, groups: list,
-                 post: ca.Function, post_numpy, info: dict, rate: float, t_start: float) -> GradedPlan:
+                 post: ca.Function, post_numpy, info: dict, t_start: float) -> GradedPlan:
     """The `GradedPlan` of `model` (called by `teleop_analysis.sim.core.build_plan`, which checked the grid).
 
     Parameters
@@ -289,8 +310,6 @@ def build_graded(model: DelayedNetworkModel, settings: Settings, h: float, f: ca
         The same, vectorised numpy.
     info : dict
         Choices so far (updated).
-    rate : float
-        The fastest node's rate (1/s), which sets the grading.
     t_start : float
         ``time.perf_counter()`` at the start of the build.
 
@@ -334,17 +353,23 @@ def build_graded(model: DelayedNetworkModel, settings: Settings, h: float, f: ca
     g0 = np.asarray(ca.evalf(ca.substitute(ca.substitute(rhs, Psym, pv), lin_vars, zero))).ravel()
     period_steps = math.gcd(*[m for m, _ in groups])
     q = settings.degree
-    steps = graded_steps(h, rate, period_steps)
+    positive = a[a > 0]
+    rate_min = float(positive.min()) if positive.size else 0.0
+    rate = float(a.max()) if a.size else 0.0
+    steps = graded_steps(h, rate, rate_min, q, period_steps)
+    ends = np.cumsum(steps) / h
+    cell_ends = [int(np.argmin(np.abs(ends - j))) for j in range(1, period_steps + 1)]
     sym = ca.MX if n_x >= _SPARSE_STATES else ca.SX
     funcs = {k: _step_function(jz, jw, g0, a, k, q, groups, n_x, n_w, sym) for k in sorted(set(steps))}
     period = _period_function([funcs[k] for k in steps], groups, n_x, n_w, q)
+    n_cells = sum(1 for j, e in enumerate(cell_ends) if e - (cell_ends[j - 1] if j else -1) > 1)
     info.update(method="expo-graded", step=h, degree=q, period_steps=period_steps, steps_per_period=len(steps),
-                graded_steps=len(steps) - period_steps + 1, fastest_rate=rate,
-                mesh=(f"step {h:.6g} s; the first step after each breakpoint (every {period_steps * h:.6g} s) cut into "
-                      f"{len(steps) - period_steps + 1} geometric steps from {steps[0]:.3g} s"),
+                extra_steps=len(steps) - period_steps, graded_cells=n_cells, fastest_rate=rate, slowest_rate=rate_min,
+                mesh=(f"step {h:.6g} s; after each breakpoint (every {period_steps * h:.6g} s) {n_cells} coarse "
+                      f"step(s) cut into {len(steps) - period_steps + n_cells} steps from {steps[0]:.3g} s"),
                 build_seconds=time.perf_counter() - t_start)
-    return GradedPlan(model, settings, h, "expo-graded", groups, period_steps, steps, q, period, post, post_numpy,
-                      info)
+    return GradedPlan(model, settings, h, "expo-graded", groups, period_steps, steps, cell_ends, q, period, post,
+                      post_numpy, info)
 
 
 def _step_function(jz, jw, g0, a, k, q, groups, n_x, n_w, sym):

@@ -33,8 +33,8 @@ class Settings:
         its gains are fixed when it is built.
         ``"expo-graded"`` (the same networks as ``"expo"``): exponential integration of the Lagrange
         polynomial of degree `degree` of the delayed and exogenous terms, at Chebyshev-Lobatto nodes of each
-        step, on a mesh graded geometrically after every delay breakpoint (`teleop_analysis.sim.graded`):
-        order ``degree + 1`` or more, no stability limit; the fastest method here for the linear network at tight
+        step, on a mesh refined after every delay breakpoint (`teleop_analysis.sim.graded`): order about
+        ``degree`` to ``degree + 2``, no stability limit; the fastest method here for the linear network at tight
         accuracy (see ``benchmarks/README.md``). Gains fixed when built.
         ``"auto"``: rk4 unless the stiffest node's rate times ``h`` exceeds `stiffness_switch`, then gauss2.
     level : {"linear", "nonlinear"}
@@ -52,8 +52,8 @@ class Settings:
         A state component beyond this magnitude (or non-finite) stops the run with an error saying where
         (checked at the saved points, every `save_every`-th step, which include each segment's last point).
     degree : int
-        Lagrange degree ``q`` of ``"expo-graded"`` (2 to 12; order ``q + 1``, ``q + 2`` for even ``q`` on
-        non-stiff steps); ignored by the other methods.
+        Lagrange degree ``q`` of ``"expo-graded"`` (2 to 12; order ``q + 1`` on non-stiff steps, ``q + 2`` for
+        even ``q``; about ``q`` measured on stiff networks); ignored by the other methods.
     progress : bool
         Show a tqdm progress bar over segments of delay intervals.
     compile : bool
