@@ -44,7 +44,7 @@ def test_graded_meets_1e9_against_the_exact_solution_on_stiff_networks(n_robots,
     res = simulate(net, Settings(horizon=2.0, step=0.05, method="expo-graded"))
     assert (res.info["graded_cells"] > 0) == graded and res.method == "expo-graded"
     err = _error(net, res, 2.0)
-    # Degree 8 at h = 0.05 s: the benchmark's accuracy target 1e-9 on [0, 10] (measured 4e-11 and 1.4e-12 there);
+    # Degree 8 at h = 0.05 s: the benchmark's accuracy target 1e-9 on [0, 10] (measured 4.2e-11 and 3.6e-11 there);
     # round-off of the exact reference is ~1e-13, so the bound can fail only by a real error.
     assert err < 1e-9, err
 
@@ -69,20 +69,24 @@ def test_graded_order_is_degree_plus_one_or_two(degree, order):
 
 
 def test_graded_mesh_keeps_the_order_on_a_stiff_network():
-    # N = 30: the formation's rate 310 1/s against 10 1/s; h * 310 = 7.8 at h = T/20, so most of the accuracy after
-    # each breakpoint comes from the graded steps, which shrink with h (graded_steps).
+    # N = 30: the formation's rate 310 1/s against 10 1/s; h * 310 = 15.5 at h = T/10, so much of the accuracy
+    # after each breakpoint comes from the graded steps, which shrink with h (graded_steps).
     net, degree = _net(30), 5
+    subs = (10, 20, 40, 80)
     errors = []
-    for n_sub in (10, 20, 40):
+    for n_sub in subs:
         res = simulate(net, Settings(horizon=2.0, step=0.5 / n_sub, method="expo-graded", degree=degree))
         assert res.info["graded_cells"] > 0
         errors.append(_error(net, res, 2.0))
-    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    # Measured order about q here (5.1 and 5.1 at q = 5; q + 1 on non-stiff steps, above): what matters is that
-    # halving h keeps dividing the error by ~2^q. A mesh graded independently of h (the first version, geometric
-    # from 0.5 / rate) stalled at ~1e-8 here whatever h. Errors stay far above round-off (1e-14).
-    assert errors[-1] > 1e-13, errors
-    assert np.all((orders > degree - 0.4) & (orders < degree + 1.6)), f"errors {errors}, orders {orders}"
+    errors = np.array(errors)
+    # The mesh refines everywhere with h, but by whole steps per coarse step (ceil), so single halvings vary
+    # (measured 7.7, 5.0 and 6.4 at q = 5): each halving must divide the error by at least 2^(q - 1), and the
+    # least-squares order over three halvings must lie between q - 0.5 and q + 2 (measured 6.4). A mesh graded
+    # independently of h (the first version, geometric from 0.5 / rate) stalled at ~1e-8 here whatever h.
+    assert errors[-1] > 1e-13, errors  # far above round-off (1e-14)
+    assert np.all(errors[:-1] / errors[1:] > 2.0 ** (degree - 1)), errors
+    fitted = np.polyfit(np.log2(0.5 / np.array(subs)), np.log2(errors), 1)[0]  # slope of log error vs log h
+    assert degree - 0.5 < fitted < degree + 2, (fitted, errors)
 
 
 def test_graded_with_unequal_delays_matches_exact():
@@ -117,25 +121,22 @@ def test_graded_with_a_given_history_matches_the_method_of_steps():
 
 
 def test_graded_mesh_follows_its_mesh_function():
-    h, rate_max, rate_min, q, P = 0.05, 3010.0, 10.0, 8, 10
-    steps = graded_steps(h, rate_max, rate_min, q, P)
+    rate_max, rate_min, q, P = 3010.0, 10.0, 8, 10
     phi0, growth = GRADE_SAFETY * rate_min / rate_max, rate_max / (q + 1)
-    assert steps[0] == pytest.approx(h * phi0, rel=1e-15)
-    ends = np.cumsum(steps)
-    # Every coarse point j h is a mesh point (to round-off of the sums), and no step exceeds h.
-    for j in range(1, P + 1):
-        assert np.min(np.abs(ends - j * h)) < 1e-15, j
-    assert max(steps) <= h * (1 + 1e-15) and ends[-1] == pytest.approx(P * h, rel=1e-15)
-    # Inside a coarse step, each step is h phi(s) at its start, but the last one (0.25 to 1.25 of it).
-    starts = np.concatenate([[0.0], ends[:-1]])
-    on_cell_end = np.min(np.abs(ends[:, None] - h * np.arange(1, P + 1)[None, :]), axis=1) < 1e-15
-    want = h * np.minimum(1.0, phi0 * np.exp(growth * starts))
-    np.testing.assert_allclose(np.array(steps)[~on_cell_end], want[~on_cell_end], rtol=1e-12)
-    ratio = np.array(steps)[on_cell_end] / want[on_cell_end]
-    assert np.all((ratio >= 0.25 - 1e-12) & (ratio <= 1.25 + 1e-12)), ratio
-    # Halving h halves the steps at the same positions: the mesh refines everywhere (what keeps the order).
-    fine = graded_steps(h / 2, rate_max, rate_min, q, 2 * P)
-    assert fine[0] == pytest.approx(steps[0] / 2, rel=1e-15)
+    for h in (0.05, 0.025):
+        steps = np.array(graded_steps(h, rate_max, rate_min, q, P))
+        ends = np.cumsum(steps)
+        starts = ends - steps
+        # Every coarse point j h is a mesh point (to round-off of the sums), and the period ends at P h.
+        for j in range(1, P + 1):
+            assert np.min(np.abs(ends - j * h)) < 1e-15, (h, j)
+        assert ends[-1] == pytest.approx(P * h, rel=1e-15)
+        # No step exceeds the mesh function h min(1, phi) at its end: the mesh scales with h everywhere (what
+        # keeps the order when h is refined), and steps reach h once phi does.
+        k_fn = h * np.minimum(1.0, phi0 * np.exp(growth * ends))
+        assert np.all(steps <= k_fn * (1 + 1e-9)), (h, steps / k_fn)
+        # ... and none is much shorter: the fewest steps per coarse step, so at least half the function at its start.
+        assert np.all(steps >= 0.5 * h * np.minimum(1.0, phi0 * np.exp(growth * starts))), h
     # No grading when the fastest rate is within GRADE_SAFETY of the slowest (N = 3: 40 against 10 1/s).
     assert graded_steps(0.05, 40.0, 10.0, q, 4) == [0.05] * 4
 

@@ -71,10 +71,11 @@ def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period
     Returns
     -------
     list of float
-        Steps ``k_i = h phi(s_i)`` with ``phi(s) = c (a_min / a_max) exp(a_max s / (q + 1))`` (``c`` =
-        `GRADE_SAFETY`) until ``phi`` reaches 1, then ``h``; within each coarse step the last step is adjusted
-        to end on ``j h`` (it is 0.25 to 1.25 times the one the mesh function gives). Just ``[h] * P`` if
-        ``c a_min >= a_max``.
+        The steps of the mesh function ``k(s) = h min(1, phi(s))``, ``phi(s) = c (a_min / a_max)
+        exp(a_max s / (q + 1))`` (``c`` = `GRADE_SAFETY`): in each coarse step ``[j h, (j + 1) h]`` the fewest
+        steps of equal length in the mesh variable ``U(s) = int_0^s ds' / k(s')`` with ``Delta U <= 1``, so every
+        step is at most the mesh function at its end, and every coarse point is a mesh point. Just ``[h] * P``
+        if ``c a_min >= a_max``.
 
     Notes
     -----
@@ -82,25 +83,31 @@ def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period
     ``s`` is about ``(a_max k)^(q + 1) exp(-a_max s)``, that of the smooth part on a coarse step about
     ``(a_min h)^(q + 1)``; ``k(s) = h phi(s)`` makes the two equal up to ``c^(q + 1)``. Every step is
     proportional to ``h`` (at fixed positions ``s``), so the error keeps falling as a power of ``h`` (measured
-    order about ``q`` on the stiff paper network) instead of stalling at the layer's resolution; the layer costs about ``(q + 1) / (c a_min h)`` extra steps per period,
-    whatever ``a_max``. For the breakpoints of eqs. (25)-(27) of Palafox & Spong with delays on the grid.
+    order about ``q`` on the stiff paper network) instead of stalling at the layer's resolution; the layer
+    costs about ``(q + 1) / (c a_min h)`` extra steps per period, whatever ``a_max``. For the breakpoints of
+    eqs. (25)-(27) of Palafox & Spong with delays on the grid.
     """
     if not (rate_max > 0 and rate_min > 0) or GRADE_SAFETY * rate_min >= rate_max:
         return [h] * period_steps
-    phi0, growth = GRADE_SAFETY * rate_min / rate_max, rate_max / (degree + 1)
+    phi0, g = GRADE_SAFETY * rate_min / rate_max, rate_max / (degree + 1)
+    s_full = math.log(1 / phi0) / g  # where the mesh function reaches h
+    u_full = (1 - phi0) / (h * phi0 * g)
+
+    def u_of(x):  # the mesh variable U(x), in steps
+        return (-math.expm1(-g * x)) / (h * phi0 * g) if x <= s_full else u_full + (x - s_full) / h
+
+    def x_of(u):  # its inverse
+        return -math.log1p(-u * h * phi0 * g) / g if u <= u_full else s_full + (u - u_full) * h
+
     steps: list[float] = []
     for j in range(period_steps):
         start, end = j * h, (j + 1) * h
-        if phi0 * math.exp(growth * start) >= 1:
+        if start >= s_full:
             return steps + [h] * (period_steps - j)
-        t = start
-        while True:
-            k = h * min(1.0, phi0 * math.exp(growth * t))
-            if t + 1.25 * k >= end:  # what is left is at most 1.25 k: one last step, ending on the coarse point
-                steps.append(end - t)
-                break
-            steps.append(k)
-            t += k
+        u0, u1 = u_of(start), u_of(end)
+        n = max(1, math.ceil(u1 - u0 - 1e-9))
+        points = [start] + [x_of(u0 + i * (u1 - u0) / n) for i in range(1, n)] + [end]
+        steps.extend(b - a for a, b in zip(points, points[1:]))
     return steps
 
 
