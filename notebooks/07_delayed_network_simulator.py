@@ -82,9 +82,9 @@ for method, n_sub in (("rk4", 800), ("gauss2", 800), ("expo", 800), ("expo-grade
     every = max(1, int(round(0.05 / h)))  # compare every 0.05 s
     _, err, res = error_in_time(net30, Settings(horizon=T_END, step=h, method=method, save_every=every), T_END)
     runs[method] = {"steps per delay": res.info["steps"] * T / T_END, "max error": float(err.max())}
-print(f"{'method':12s} {'steps per delay':>16s} {'max error (m)':>14s}")
-for method, row in runs.items():
-    print(f"{method:12s} {row['steps per delay']:16.0f} {row['max error']:14.1e}")
+lines = [f"{'method':12s} {'steps per delay':>16s} {'max error (m)':>14s}"]
+lines += [f"{method:12s} {row['steps per delay']:16.0f} {row['max error']:14.1e}" for method, row in runs.items()]
+print("\n".join(lines))  # one print per cell: the rendered output is the same file on every run
 
 # %% [markdown]
 # ## Where the error comes from: the layers after each breakpoint
@@ -147,9 +147,9 @@ order_table = {
     "non-stiff, q = 4": orders(slow, 4, (2, 4, 8, 16)),
     "stiff N = 30, q = 5": orders(net30, 5, (10, 20, 40, 80)),
 }
-for name, (errs, ords, fit) in order_table.items():
-    print(f"{name:20s} errors {' '.join(f'{e:.1e}' for e in errs)}   orders {' '.join(f'{o:.2f}' for o in ords)}"
-          f"   fitted {fit:.2f}")
+print("\n".join(f"{name:20s} errors {' '.join(f'{e:.1e}' for e in errs)}   orders "
+                f"{' '.join(f'{o:.2f}' for o in ords)}   fitted {fit:.2f}"
+                for name, (errs, ords, fit) in order_table.items()))
 
 # %% [markdown]
 # ## Other robot counts: the same step, the same accuracy
@@ -164,8 +164,8 @@ for n in (3, 10, 30, 100):
     net = network(n)
     _, err, res = error_in_time(net, Settings(horizon=1.5, step=T / 10, method="expo-graded"), 1.5)
     by_n[n] = {"max error": float(err.max()), "steps per delay": res.info["steps_per_period"]}
-    print(f"N = {n:3d}: fastest rate {(n + 1) * K:6.0f} 1/s, {by_n[n]['steps per delay']:2d} steps per delay, "
-          f"max error {by_n[n]['max error']:.1e} m")
+print("\n".join(f"N = {n:3d}: fastest rate {(n + 1) * K:6.0f} 1/s, {row['steps per delay']:2d} steps per delay, "
+                f"max error {row['max error']:.1e} m" for n, row in by_n.items()))
 
 # %%
 RESULTS = {
