@@ -51,8 +51,9 @@ from teleop_analysis.section5 import metrics, paper_run, run_scenario
 run, free = paper_run(), paper_run(free=True)
 m = metrics(run, free)
 info = run.results.info
-print(f"simulated {info['steps']} steps of {info['step']} s with {run.results.method} in "
-      f"{info['run_seconds']:.2f} s (casadi build {info['build_seconds']:.2f} s)")
+# (no run time printed: the rendered notebook is then the same file on every run; `teleop-analysis simulate`
+# prints it)
+print(f"simulated {info['steps']} steps of {info['step']} s with {run.results.method}")
 for key, value in m.as_dict().items():
     print(f"  {key:28s} {value:9.3f}")
 
