@@ -9,7 +9,8 @@ of the delays in steps. After a breakpoint the fastest node relaxes in a boundar
 ``1 / a_max`` (0.3 ms for the formation of 300 robots, Sec. IV); a uniform grid must resolve it everywhere.
 Here only the first coarse steps of each period are cut, by the mesh function of `graded_steps`: steps
 ``h c (a_min / a_max) exp(a_max s / (q + 1))`` growing from the breakpoint until they reach ``h``; the same
-mesh repeats in every period, and every step is proportional to ``h``, so the order holds on stiff networks.
+mesh repeats in every period, and every step is proportional to ``h``, so the error keeps falling with ``h``
+on stiff networks too.
 
 Step. On a step of length ``k`` from ``t_n``, ``g`` is replaced by its Lagrange polynomial of degree ``q``
 (`Settings.degree`) at the Chebyshev-Lobatto nodes ``t_n + c_i k`` and integrated exactly:
@@ -19,8 +20,11 @@ same node one delay earlier: nothing is interpolated from the past. The method i
 method applied to the method-of-steps ODE of the intervals ``(y_0, ..., y_k)``, ``y_j(s) = x(j T0 + s)``, which
 is block triangular, so on non-stiff steps its error is ``O(k^(q + 1))``; for even ``q`` the nodes are
 symmetric with a midpoint, and (as for Simpson's rule) the order is ``q + 2`` there: order 10 at the default
-``q = 8``. On the stiff paper network (N = 30, graded mesh) the measured order is about ``q`` (5.1 at q = 5);
-all three are measured in ``tests/test_sim_graded.py``.
+``q = 8``. On the stiff paper network (N = 30, graded mesh) the least-squares order over three halvings is
+between ``q`` and ``q + 2`` (6.4 at q = 5); all three are measured in ``tests/test_sim_graded.py``.
+Exogenous inputs (the operator's reference) are interpolated in the same way, so a kink of the operator's
+input between nodes limits the accuracy near it, as for every fixed-grid method; put its corners on the
+coarse grid for full order.
 The node values of the stiff components are exact for the homogeneous decay, so no step is limited by
 stability. The weights come from the phi-functions, evaluated with mpmath at 50 digits (their closed forms
 cancel badly in float64); the gains are fixed when the plan is built, as for ``"expo"``.
@@ -83,7 +87,7 @@ def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period
     ``s`` is about ``(a_max k)^(q + 1) exp(-a_max s)``, that of the smooth part on a coarse step about
     ``(a_min h)^(q + 1)``; ``k(s) = h phi(s)`` makes the two equal up to ``c^(q + 1)``. Every step is
     proportional to ``h`` (at fixed positions ``s``), so the error keeps falling as a power of ``h`` (measured
-    order about ``q`` on the stiff paper network) instead of stalling at the layer's resolution; the layer
+    order ``q`` to ``q + 2`` on the stiff paper network) instead of stalling at the layer's resolution; the layer
     costs about ``(q + 1) / (c a_min h)`` extra steps per period, whatever ``a_max``. For the breakpoints of
     eqs. (25)-(27) of Palafox & Spong with delays on the grid.
     """

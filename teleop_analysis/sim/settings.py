@@ -53,7 +53,7 @@ class Settings:
         (checked at the saved points, every `save_every`-th step, which include each segment's last point).
     degree : int
         Lagrange degree ``q`` of ``"expo-graded"`` (2 to 12; order ``q + 1`` on non-stiff steps, ``q + 2`` for
-        even ``q``; about ``q`` measured on stiff networks); ignored by the other methods.
+        even ``q``; ``q`` to ``q + 2`` measured on stiff networks); ignored by the other methods.
     progress : bool
         Show a tqdm progress bar over segments of delay intervals.
     compile : bool
