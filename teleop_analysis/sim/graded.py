@@ -47,6 +47,7 @@ import mpmath
 import numpy as np
 
 from ..model.nonlinear_network import DelayedNetworkModel
+from .core import _cols, _last_col, _rows  # core imports this module only inside build_plan (no cycle)
 from .settings import Settings
 
 __all__ = ["GradedPlan", "graded_steps"]
@@ -262,7 +263,6 @@ class GradedPlan:
         blocks, starts = [Xw], [0]
         keep = self.saved_columns()
         saved = []
-        from .core import _cols, _last_col, _rows
         for i in range(K):
             n0 = H + i * C  # local column of the period's left end
             Z = [_rows(_cols(blocks, starts, n0 - m // P * C, C + 1), idx) for m, idx in self.groups]
