@@ -217,6 +217,7 @@ class GradedPlan:
     post_numpy: object
     info: dict
     _segments: dict = field(default_factory=dict, repr=False)
+    _offsets: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def n_x(self) -> int:
@@ -235,11 +236,11 @@ class GradedPlan:
 
     def node_offsets(self) -> np.ndarray:
         """Times of the node columns of one period after its start (s): ``S q`` values ending at ``P h``."""
-        if "_offsets" not in self._segments:
+        if self._offsets is None:
             c = np.array([float(v) for v in _nodes_mp(self.degree)])
             starts = np.concatenate([[0.0], np.cumsum(self.steps)[:-1]])
-            self._segments["_offsets"] = np.concatenate([s + k * c[1:] for s, k in zip(starts, self.steps)])
-        return self._segments["_offsets"]
+            self._offsets = np.concatenate([s + k * c[1:] for s, k in zip(starts, self.steps)])
+        return self._offsets
 
     def saved_columns(self) -> list[int]:
         """Columns of one period's node values (0-based, after its left end) at the saved coarse points."""
