@@ -89,7 +89,10 @@ def _simulate(args: argparse.Namespace) -> int:
     print(f"  {'steps':<22} {info.get('steps')}")
     print(f"  {'run time':<22} {info.get('run_seconds', float('nan')):.3f} s (build {info.get('build_seconds', 0):.3f} s)")
     print(f"  {'saved':<22} {out}")
-    if not args.no_free and run.network.potential.enabled and run.network.names_of("master"):
+    if run.results.level == "linear":
+        print("  (no potential-free twin and no Section V metrics at the linear level: the outputs' network "
+              "(25)-(27) has no potential and no headings)")
+    elif not args.no_free and run.network.potential.enabled and run.network.names_of("master"):
         free = run_scenario(args.scenario, [*args.overrides, "potential.enabled=false"])
         free_out = free.results.save(_free_path(out))
         print(f"  {'saved (no potential)':<22} {free_out}")

@@ -133,6 +133,19 @@ def test_cli_figures_without_a_run_is_one_clear_line(tmp_path, capsys):
     assert "does not exist" in err and "teleop-analysis simulate" in err and "Traceback" not in err
 
 
+def test_cli_simulate_at_the_linear_level_with_expo_graded(tmp_path, capsys):
+    out = tmp_path / "lin.npz"
+    args = ["simulate", "--set", "simulation.level=linear", "--set", "simulation.method=expo-graded",
+            "--set", "simulation.step=0.05", "--set", "simulation.horizon=5.0", "--out", str(out)]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    # The linear network has no potential and no headings: no twin, no metrics, and a line saying why.
+    assert "linear, expo-graded, 0.05 s" in text and "no potential and no headings" in text
+    assert out.is_file() and not (tmp_path / "lin.free.npz").exists()
+    saved = Results.load(out)
+    assert saved.method == "expo-graded" and saved.level == "linear" and saved.times[-1] == pytest.approx(5.0)
+
+
 def test_cli_simulate_names_a_bad_override(tmp_path, capsys):
     assert main(["simulate", "--set", "defaults.delay=-1", "--out", str(tmp_path / "x.npz")]) == 2
     assert "delay" in capsys.readouterr().err
