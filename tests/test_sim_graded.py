@@ -3,11 +3,12 @@
 import mpmath
 import numpy as np
 import pytest
-import sympy as sp
+from test_sim_history import EXPRS, HIST, _exact_first_interval
+from test_sim_history import _net as _history_net
 
 from teleop_analysis.graph import paper_graph
 from teleop_analysis.model.nonlinear_network import network_model
-from teleop_analysis.network import History, Network
+from teleop_analysis.network import Network
 from teleop_analysis.sim import Settings, SimulationDivergedError, build_plan, simulate
 from teleop_analysis.sim.batch import horizon_function, sensitivity, sweep
 from teleop_analysis.sim.exact import linear_exact
@@ -99,22 +100,11 @@ def test_graded_with_unequal_delays_matches_exact():
 
 
 def test_graded_with_a_given_history_matches_the_method_of_steps():
-    # History functions on [-T, 0] (smooth): on [0, T] the delayed terms are the history, so the exact solution is
-    # the variation-of-constants integral, written here from (25)-(27) with sympy (not from the package).
-    K, T = sp.Integer(10), sp.Rational(1, 2)
-    t, s = sp.symbols("t s", real=True)
-    hist = {"m": 1 + t, "f": -2 * sp.exp(2 * t), "r1": 3 + t ** 2}
-    a = {"m": 2 * K, "f": 2 * K, "r1": K}
-    nbrs = {"m": ["f"], "f": ["m", "r1"], "r1": ["f"]}
-    exact = {}
-    for i in a:
-        g = sum(K * hist[j].subs(t, s - T) for j in nbrs[i])
-        x = sp.exp(-a[i] * t) * hist[i].subs(t, 0) + sp.integrate(sp.exp(-a[i] * (t - s)) * g, (s, 0, t))
-        exact[i] = sp.lambdify(t, x, "numpy")
-    net = Network.from_graph(paper_graph(1), {k: (0.0, 0.0) for k in hist},
-                             history=History.from_expressions({f"{k}.x": str(e) for k, e in hist.items()}))
-    res = simulate(net, Settings(horizon=0.5, step=0.05, method="expo-graded"))
-    err = max(np.abs(res.outputs[k][:, 0] - exact[k](res.times)).max() for k in hist)
+    # The histories of tests/test_sim_history.py (polynomial, exponential, quadratic on [-T, 0]) and its exact
+    # solution on [0, T], written there from (25)-(27) with sympy (not from the package).
+    exact = _exact_first_interval()
+    res = simulate(_history_net(EXPRS), Settings(horizon=0.5, step=0.05, method="expo-graded"))
+    err = max(np.abs(res.outputs[k][:, 0] - exact[k](res.times)).max() for k in HIST)
     # Degree 8 at h = 0.05 s on forcing that is polynomial or exp(2t) (its degree-8 Lagrange error is
     # ~ (2 h)^9 / 9! ~ 1e-15 per step): the run is exact to round-off of the weights (~1e-13 on values of size 3).
     assert err < 1e-11, err
