@@ -167,8 +167,8 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
     if not (np.all(np.isfinite(P)) and np.all(np.isfinite(X0))):
         raise ValueError("parameters and initial_states must be finite")
     if plan.method == "expo-graded":
-        raise ValueError("settings.method: 'expo-graded' has no batched form (its mesh is graded per period); sweep "
-                         "with rk4, gauss2 or expo")
+        raise ValueError("settings.method: 'expo-graded' has no batched form here (no whole-horizon casadi graph, "
+                         "and its gains are fixed when built); sweep with rk4, gauss2 or expo")
     if plan.method == "expo" and not np.all(P == np.asarray(model.parameter_values, dtype=float)):
         raise ValueError("parameters: method 'expo' fixes the gains at build time; sweep gains with rk4 or gauss2")
     run = horizon_function(plan, stride)

@@ -334,10 +334,10 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
     if bad:
         raise ValueError(f"settings.save_every = {every} must divide every delay in steps ({sorted(m for m, _ in groups)} "
                          f"at h = {h:.6g} s), so that the delayed values of saved points are saved points")
+    flat = [s for _, syms in inputs for s in syms]
+    post_numpy = numpy_function(flat, sp.Matrix([*outputs, *model.coupling.xreplace(sub)]))
     if method == "expo-graded":
         from .graded import build_graded
-        post_numpy = numpy_function([s for _, syms in inputs for s in syms],
-                                    sp.Matrix([*outputs, *model.coupling.xreplace(sub)]))
         return build_graded(model, settings, h, f, groups, post, post_numpy, info, t_start)
     levels, dfun = 1, None
     if method == "rk4":
@@ -351,8 +351,6 @@ def _build_plan(model: DelayedNetworkModel, settings: Settings) -> Plan:
     interval_carry = _interval(step4, L, carry=True)
     info.update(method=method, step=h, steps_per_interval=L, fastest_rate=rate,
                 build_seconds=time.perf_counter() - t_start)
-    flat = [s for _, syms in inputs for s in syms]
-    post_numpy = numpy_function(flat, sp.Matrix([*outputs, *model.coupling.xreplace(sub)]))
     return Plan(model, settings, h, method, groups, L, f, step, interval, post, info, post_numpy=post_numpy,
                 interval_carry=interval_carry,
                 levels=levels, dfun=dfun)
