@@ -1,4 +1,5 @@
-"""The graded exponential method ``expo-graded`` (the fastest method for the linear network): exactness, order, mesh, errors."""
+"""The graded exponential method ``expo-graded`` (the fastest method for the linear network): exactness, order, mesh,
+its float64 weights against the mpmath reference, sweeps and sensitivities over the gains, errors."""
 
 import mpmath
 import numpy as np
@@ -12,7 +13,9 @@ from teleop_analysis.scenario import Network
 from teleop_analysis.sim import Settings, SimulationDivergedError, build_plan, simulate
 from teleop_analysis.sim.batch import horizon_function, sensitivity, sweep
 from teleop_analysis.sim.exact import linear_exact
-from teleop_analysis.sim.methods.expo_graded import GRADE_SAFETY, ExpoGraded, _weights, graded_steps
+from teleop_analysis.sim.methods._phi import nodes, weights_function
+from teleop_analysis.sim.methods._phi import reference_weights as _weights
+from teleop_analysis.sim.methods.expo_graded import GRADE_SAFETY, ExpoGraded, envelope_pairs, graded_steps
 
 START = {"m": (0.4, -0.2), "f": (0.0, 0.0)}
 
@@ -166,20 +169,114 @@ def test_graded_saving_and_compiling_do_not_change_the_run():
 def test_graded_refuses_what_it_cannot_do():
     net = _net(1)
     settings = Settings(horizon=1.0, step=0.05, method="expo-graded")
-    with pytest.raises(ValueError, match="'expo-graded' fixes the gains"):
-        simulate(net, settings, parameters=[1.0] * 5)
     with pytest.raises(ValueError, match="expo-graded.*affine with a diagonal"):
         simulate(_net(1, delay=0.0), settings)
     with pytest.raises(ValueError, match="expo-graded.degree must be an integer from 2 to 12"):
         Settings(method={"name": "expo-graded", "degree": 1})
-    with pytest.raises(ValueError, match="'expo-graded' has no batched form"):
-        sweep(net, settings)
-    with pytest.raises(ValueError, match="'expo-graded' fixes the gains at build time"):
-        sensitivity(net, settings)
-    with pytest.raises(ValueError, match="no whole-horizon casadi graph"):
-        horizon_function(build_plan(network_model(net, "linear"), settings))
+    with pytest.raises(ValueError, match=r"expo-graded.mesh_rates must be a list of \(fastest, slowest\) pairs"):
+        Settings(method={"name": "expo-graded", "mesh_rates": [[310.0, -1.0]]})
     with pytest.raises(ValueError, match="settings.step = 0.07 s does not divide"):
         simulate(net, settings.replace(step=0.07))
+
+
+Q_VALUES = [2, 3, 5, 8, 12]
+Z_VALUES = [0.0, 1e-12, 1e-6, 0.1, 0.999, 1.0, 1.001, 2.0, 7.3, 15.5, 31.99, 32.0, 40.0, 150.0, 1e3, 1e5, 1e9, 1e15]
+
+
+@pytest.mark.parametrize("q", Q_VALUES)
+def test_float64_weights_match_the_mpmath_reference(q):
+    # The casadi weights (sub-interval Taylor sums of phi-functions, no cancellation) against the 50-digit mpmath
+    # weights, for z = a k from 0 to 1e15 across every branch of the phi-functions (series, doublings, upward).
+    fun = weights_function(q)
+    c = nodes(q)
+    for z in Z_VALUES:
+        E0, W0 = _weights(z, 1.0, q)
+        omega = np.asarray(fun(z)).reshape(q + 2, q).T
+        scale = np.minimum(c[1:], 1.0 / max(z, 1e-300))[:, None]  # the weights' size: min(c_i, 1/z)
+        # Round-off of ~q^2 float64 operations on terms of one sign: measured <= 2.7e-15 relative to the scale.
+        assert np.all(np.abs(omega[:, 1:] - W0) <= 1e-14 * scale), (q, z, np.abs(omega[:, 1:] - W0).max())
+        # E_i = exp(-z c_i) as the product of the q factors exp(-z delta_i): rounding each argument costs a relative
+        # z delta_i * eps, so the product is within ~z c_i eps (relative); 4 eps (1 + z c_i) bounds it.
+        bound = 4 * np.finfo(float).eps * (1 + z * c[1:]) * E0
+        assert np.all(np.abs(omega[:, 0] - E0) <= bound), (q, z, np.abs(omega[:, 0] - E0) / np.maximum(E0, 1e-300))
+
+
+@pytest.mark.parametrize("n_robots", [3, 30])
+def test_runs_with_float64_weights_match_runs_with_mpmath_weights(n_robots, monkeypatch):
+    # The same plan run twice: once with its own weights, once with the mpmath reference weights put in their place.
+    net = _net(n_robots)
+    settings = Settings(horizon=4.0, step=0.05, method="expo-graded")
+    own = simulate(net, settings)
+    plan = build_plan(network_model(net, "linear"), settings)
+    rates = np.asarray(plan.rates(np.array(plan.model.parameter_values))).ravel()
+    q = plan.degree
+    table = np.empty((q * (q + 2), len(plan.lengths) * rates.size))
+    for s, k in enumerate(plan.lengths):
+        for u, a in enumerate(rates):
+            E, W = _weights(float(a), float(k), q)
+            table[:, s * rates.size + u] = np.concatenate([E, W.T.ravel()])
+    monkeypatch.setattr(plan, "rate_weights", lambda p: table)
+    reference = simulate(net, settings)
+    # Weights within 3e-15 of each other (test above) in a stable network of states of size ~5: round-off
+    # (measured 2.8e-15 on [0, 10] s).
+    np.testing.assert_allclose(own.state, reference.state, rtol=0, atol=1e-13, err_msg="float64 vs mpmath weights")
+
+
+def test_graded_sweeps_gains_at_its_accuracy_on_a_stiff_network():
+    # N = 30, every gain K in {4, 10, 25} 1/s (fastest rates 124 to 775 1/s, all graded): one sweep, each run against
+    # the exact matrix-exponential solution of its own graph.
+    gains = (4.0, 10.0, 25.0)
+    net = _net(30)
+    settings = Settings(horizon=1.0, step=0.05, method="expo-graded")
+    model = network_model(net, "linear")
+    P = np.array([np.full(len(model.parameters), K) for K in gains])
+    out = sweep(net, settings, P, stride=1)
+    assert out.info["method"] == "expo-graded"
+    q0 = net.initial_outputs()
+    for i, K in enumerate(gains):
+        graph = paper_graph(30, K)
+        exact = [linear_exact(graph, q0[:, c], 1.0, 10)[1] for c in (0, 1)]
+        got = out.states[i][:exact[0].shape[0]].reshape(-1, len(graph.names), 2)
+        err = max(np.abs(got[..., c] - exact[c]).max() for c in (0, 1))
+        # The accuracy target of the method (1e-9; measured 4e-11 at K = 10): the mesh is designed for every
+        # point's rates (ExpoGraded.for_points), so the stiffest point keeps it too.
+        assert err < 1e-9, (K, err)
+
+
+def test_graded_sensitivity_matches_finite_differences():
+    from teleop_analysis.sim.batch import sync_error
+
+    net = _net(3)
+    settings = Settings(horizon=1.0, step=0.05, method="expo-graded")
+    sens = sensitivity(net, settings)
+    model = network_model(net, "linear")
+    p0 = np.array(model.parameter_values)
+
+    def value(p):
+        res = simulate(net, settings, parameters=p)
+        return sync_error(model, np.concatenate([res.outputs[k][-1] for k in res.nodes]))
+
+    # Central differences with step 1e-5 relative: truncation ~(1e-4)^2 * |f'''| ~ 1e-9 relative, round-off
+    # ~1e-16 / 1e-5 ~ 1e-11 relative of a value of order 10: 1e-6 relative holds with room.
+    for i in (0, 2, 8):
+        dp = np.zeros_like(p0)
+        dp[i] = 1e-5 * p0[i]
+        fd = (value(p0 + dp) - value(p0 - dp)) / (2 * dp[i])
+        assert fd == pytest.approx(sens.d_parameters[i], rel=1e-6, abs=1e-9), sens.parameter_names[i]
+
+
+def test_sweep_mesh_is_at_least_as_fine_as_every_points_own():
+    h, q, P = 0.05, 8, 10
+    pairs = [(31 * K, K) for K in np.linspace(2.0, 40.0, 200)]
+    kept = envelope_pairs(pairs, q)
+    assert 1 <= len(kept) < len(pairs)  # a few lines make the envelope
+    joint = np.array(graded_steps(h, *kept[0], q, P, tuple(kept[1:])))
+    starts = np.concatenate([[0.0], np.cumsum(joint)[:-1]])
+    for a_max, a_min in pairs[::17]:
+        # Every joint step is no longer than this point's own mesh function at the step's start: the joint mesh
+        # function is the least of all (to the trapezoidal rule's error of the mesh variable: 1e-6 relative).
+        k_fn = h * np.minimum(1.0, GRADE_SAFETY * a_min / a_max * np.exp(a_max * (starts + joint) / (q + 1)))
+        assert np.all(joint <= k_fn * (1 + 1e-6)), (a_max, np.max(joint / k_fn))
 
 
 def test_graded_stops_with_a_clear_error_on_divergence():

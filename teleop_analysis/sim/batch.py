@@ -2,9 +2,10 @@
 
 `horizon_function` chains a plan's segment functions over the horizon as nested casadi calls (the same ones
 `simulate` calls, reading their past through `teleop_analysis.sim.window`), with the initial state and the gains
-as inputs. `sweep` maps it over a grid of gains and initial states with casadi's
-``"thread"`` parallelisation; `sensitivity` differentiates a final quantity with respect to the gains and the
-initial state by casadi's automatic differentiation.
+as inputs. `sweep` maps it over a grid of gains and initial states, chunk by chunk, on an engine
+(`teleop_analysis.engines`: casadi's ``"thread"`` map in this process by default, or Dask); `sensitivity`
+differentiates a final quantity with respect to the gains and the initial state by casadi's automatic
+differentiation.
 """
 
 from __future__ import annotations
@@ -93,13 +94,14 @@ class SweepResults:
 
 
 def sweep(network: Network, settings: Settings, parameters=None, initial_states=None, *, stride: int = 10,
-          threads: int = 2, chunk: int = 50, progress: bool = False) -> SweepResults:
+          threads: int = 2, chunk: int = 50, progress: bool = False, engine=None) -> SweepResults:
     """Run `network` for every row of a grid of gains and/or initial states, batched with casadi ``map``.
 
     Parameters
     ----------
     network : Network
-        The network (its delays fix the grid: to sweep delays, call `sweep` once per delay).
+        The network (its delays fix the grid: to sweep delays, call `sweep` once per delay, or use
+        `teleop_analysis.sim.study.run_study`, which scales time where that is exact).
     settings : Settings
         Horizon, step, method, level.
     parameters : array_like, shape (n_points, n_p), optional
@@ -109,11 +111,14 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
     stride : int
         Keep every `stride`-th grid point.
     threads : int
-        Threads of casadi's ``"thread"`` map (the machine has 2 cores).
+        Threads of casadi's ``"thread"`` map for the default engine (the machine has 2 cores).
     chunk : int
-        Runs per ``map`` call (the progress bar advances per chunk).
+        Runs per ``map`` call: one task of the engine (the progress bar advances per chunk).
     progress : bool
         Show a tqdm progress bar.
+    engine : str or teleop_analysis.engines.Engine, optional
+        Where the chunks run: None or ``"local"`` (this process, casadi's thread map over `threads`), ``"dask"``
+        (a local Dask cluster), or an engine instance (`teleop_analysis.engines`).
 
     Returns
     -------
@@ -126,8 +131,11 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
 
     Notes
     -----
-    Each run is the method of steps for eqs. (25)-(27) of Palafox & Spong (or the nonlinear network).
+    Each run is the method of steps for eqs. (25)-(27) of Palafox & Spong (or the nonlinear network). With
+    ``expo-graded`` the mesh is designed for every row's rates (`ExpoGraded.for_points`).
     """
+    from ..engines import Chunk, Job, resolve_engine
+
     model = network_model(network, settings.level)
     t0 = time.perf_counter()
     plan = build_plan(model, settings)
@@ -147,26 +155,30 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
     require(plan.method, "batch", "to sweep")
     if not np.all(P == np.asarray(model.parameter_values, dtype=float)):
         require(plan.method, "vary_gains", "to sweep gains")
-    run = horizon_function(plan, stride)
-    chunk = max(1, min(int(chunk), n))
-    batched = run.map(chunk, "thread", int(threads))
+    horizon_function(plan, stride)  # the checks (history, stride) before any work
+    method = plan.method.for_points(plan, P)
+    if method != plan.method:
+        plan = build_plan(model, settings.replace(method=method))
+    run, extra = plan.sweep_function(stride)
+    eng = resolve_engine(engine, **({"threads": int(threads)} if engine in (None, "local") else {}))
+    size = max(1, min(int(chunk), n))
+    chunks = [Chunk(i, min(size, n - s), (X0[s:s + size].T, P[s:s + size].T, *extra(P[s:s + size])))
+              for i, s in enumerate(range(0, n, size))]
     build = time.perf_counter() - t0
     t1 = time.perf_counter()
-    states, finals = [], []
-    starts = range(0, n, chunk)
+    results = {}
+    done = eng.run(Job(run, name="sweep"), chunks)
     if progress:
         from tqdm import tqdm
-        starts = tqdm(starts, desc="sweep", unit="chunk")
-    for s in starts:
-        xs, ps = X0[s:s + chunk], P[s:s + chunk]
-        pad = chunk - xs.shape[0]
-        if pad:
-            xs, ps = np.vstack([xs, np.repeat(xs[-1:], pad, 0)]), np.vstack([ps, np.repeat(ps[-1:], pad, 0)])
-        st, fi = batched(xs.T, ps.T)
-        st, fi = np.asarray(st), np.asarray(fi)
-        k = st.shape[1] // chunk
-        states.append(st.reshape(n_x, chunk, k).transpose(1, 2, 0)[:chunk - pad])
-        finals.append(fi.T[:chunk - pad])
+        done = tqdm(done, total=len(chunks), desc="sweep", unit="chunk")
+    for index, out in done:
+        results[index] = out
+    states, finals = [], []
+    for c in chunks:
+        st, fi = results[c.index]
+        k = st.shape[1] // c.n
+        states.append(st.reshape(n_x, c.n, k).transpose(1, 2, 0))
+        finals.append(fi.T)
     states = np.concatenate(states)
     if not np.all(np.isfinite(states)):
         bad = int(np.argmax(~np.isfinite(states).all(axis=(1, 2))))
@@ -176,7 +188,7 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
     return SweepResults(times, states, np.concatenate(finals), P, X0, model.state_labels,
                         tuple(map(str, model.parameters)),
                         dict(build_seconds=build, run_seconds=time.perf_counter() - t1, threads=threads,
-                             method=plan.method.name, step=plan.h))
+                             method=plan.method.name, step=plan.h, engine=eng.name, chunks=len(chunks)))
 
 
 def sync_error(model, outputs):

@@ -7,7 +7,8 @@ name           method
 ``gauss2``     `Gauss2`: 2-stage Gauss-Legendre collocation, implicit, A-stable, order 4
 ``expo``       `Expo`: exponential integrator exact on the stiff undelayed part, order 4 (linear level)
 ``expo-graded`` `ExpoGraded`: exponential Lagrange steps of degree q on a mesh graded after each breakpoint,
-               order q + 1 to q + 2, the fastest for the linear network at tight accuracy (linear level)
+               order q + 1 to q + 2, the fastest for the linear network at tight accuracy (linear level;
+               gains at run time: sweeps and sensitivities)
 ``auto``       the rule `Auto` below, not a method: it picks one of the above for the network and grid
 =============  ==========================================================================================
 
@@ -22,7 +23,9 @@ The ``auto`` rule, in one place: among the registered methods that run the model
 order whose stability holds with a margin, ``h * rate <= min(stability_limit, stiffness_switch)`` for an
 explicit method (``rate`` the fastest node's, 1/s); an A-stable method (``stability_limit = inf``) always
 qualifies. With the methods above: ``rk4`` while ``h * rate <= 2`` (the default switch, below RK4's 2.785 for a
-margin), ``gauss2`` beyond. The exponential methods are never picked: their gains are fixed when built.
+margin), ``gauss2`` beyond. ``expo`` is never picked (its gains are fixed when built), and ``expo-graded`` comes
+after ``gauss2``, which always qualifies: ask for it by name (it is the fastest at tight accuracy on the linear
+level, and takes the gains at run time, so sweeps and sensitivities work with it too).
 
 Adding a method is one new module and one entry in `METHODS`::
 

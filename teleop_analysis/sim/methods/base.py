@@ -113,6 +113,24 @@ class Method:
                              f"{self.stability_limit}, so h < {self.stability_limit / grid.rate:.4g} s; or use "
                              f"method = 'gauss2' (A-stable)")
 
+    def for_points(self, plan: "Plan", parameters) -> "Method":
+        """The method to run the gains of every row of `parameters` with: this one, unless its build depends on them.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan built for the network's own gains.
+        parameters : ndarray, shape (n_points, n_p)
+            The gains of a sweep (1/s).
+
+        Returns
+        -------
+        Method
+            ``self`` here; a method whose built functions are designed for the gains (the graded mesh of
+            ``expo-graded``) returns one designed for all of them, and `teleop_analysis.sim.sweep` builds its plan.
+        """
+        return self
+
     def build(self, model, grid, generated, settings) -> "Plan":
         """Build the method's casadi functions for `model` on `grid`.
 
@@ -234,3 +252,21 @@ class Plan:
             Keep every `stride`-th grid point in ``states``.
         """
         raise NotImplementedError(f"method {self.method.name!r} has no whole-horizon casadi graph")
+
+    def sweep_function(self, stride: int = 1):
+        """What a sweep maps: ``(run, inputs)``, ``run(x0, p, *extra)`` and ``inputs(P) -> list of extra arrays``.
+
+        Parameters
+        ----------
+        stride : int
+            As for `horizon_function`.
+
+        Returns
+        -------
+        run : casadi.Function
+            `horizon_function` here (no extra inputs); a plan may take precomputed per-point data instead of
+            computing it in the graph (the graded weights).
+        inputs : callable
+            ``inputs(P)``: the extra inputs for the gains of each row of ``P``, in casadi's map layout.
+        """
+        return self.horizon_function(stride), lambda P: []

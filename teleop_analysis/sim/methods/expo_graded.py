@@ -10,7 +10,8 @@ of the delays in steps. After a breakpoint the fastest node relaxes in a boundar
 Here only the first coarse steps of each period are cut, by the mesh function of `graded_steps`: steps
 ``h c (a_min / a_max) exp(a_max s / (q + 1))`` growing from the breakpoint until they reach ``h``; the same
 mesh repeats in every period, and every step is proportional to ``h``, so the error keeps falling with ``h``
-on stiff networks too.
+on stiff networks too. The mesh is designed for the network's own rates and for any further pairs of rates in
+`ExpoGraded.mesh_rates` (the finest of their mesh functions); `teleop_analysis.sim.sweep` adds the swept gains'.
 
 Step. On a step of length ``k`` from ``t_n``, ``g`` is replaced by its Lagrange polynomial of degree ``q``
 (`ExpoGraded.degree`) at the Chebyshev-Lobatto nodes ``t_n + c_i k`` and integrated exactly:
@@ -25,38 +26,44 @@ between ``q`` and ``q + 2`` (6.4 at q = 5); all three are measured in ``tests/te
 Exogenous inputs (the operator's reference) are interpolated in the same way, so a kink of the operator's
 input between nodes limits the accuracy near it, as for every fixed-grid method; put its corners on the
 coarse grid for full order.
-The node values of the stiff components are exact for the homogeneous decay, so no step is limited by
-stability. The weights come from the phi-functions, evaluated with mpmath at 50 digits (their closed forms
-cancel badly in float64); the gains are fixed when the plan is built, as for ``"expo"``.
 
-Layout as in `teleop_analysis.sim.core`: one casadi step function per distinct step length (the
-interpolation and exponential integration as one sparse matrix product), chained over a period and over
-segments of periods; only windows of stored node values and the saved points cross between Python and casadi.
+Gains at run time. The node values of the stiff components are exact for the homogeneous decay, so no step is
+limited by stability. The weights ``E_i, W_ij`` are functions of ``z = a k`` computed in float64 by a form that
+does not cancel (`teleop_analysis.sim.methods._phi`, within 3e-15 of the 50-digit mpmath weights kept there as
+the test reference), as one casadi function of the gains: a run, a sweep and a sensitivity take the gains as
+inputs, and casadi differentiates through the weights.
+
+Layout as for the uniform methods: one casadi step function per distinct step length (the exponential
+integration as elementwise products with the weights), chained over a period and over segments of periods; only
+windows of stored node values and the saved points cross between Python and casadi. `simulate` computes the
+weights once per run (each distinct ``a k`` once); `GradedPlan.horizon_function` computes them inside the graph.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import ClassVar
 
 import casadi as ca
-import mpmath
 import numpy as np
 
 from ..inputs import exogenous_values, history_values
 from ..window import Columns, rows
+from ._phi import nodes, numeric_weights, weights_function
 from .base import Method, Plan, check_memory
 from .uniform import jit_options
 
-__all__ = ["ExpoGraded", "GradedPlan", "graded_steps", "GRADE_SAFETY"]
+__all__ = ["ExpoGraded", "GradedPlan", "graded_steps", "envelope_pairs", "GRADE_SAFETY"]
 
 GRADE_SAFETY = 4.0  # the mesh function's factor c (see `graded_steps`): 1 equidistributes the error bound
-_SPARSE_STATES = 40  # from this many states on, the step is built as casadi MX sparse products, not SX scalars
+_SPARSE_STATES = 40  # from this many states on, the step is built as casadi MX matrix operations, not SX scalars
+_ENVELOPE_SAMPLES = 4096  # points per coarse step where the mesh variable of several mesh functions is integrated
 
 
-def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period_steps: int) -> list[float]:
+def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period_steps: int,
+                 extra: tuple = ()) -> list[float]:
     """The step lengths of one period of the graded mesh (s): ``k(s) = h min(1, phi(s))`` after a breakpoint.
 
     Parameters
@@ -72,6 +79,9 @@ def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period
         The Lagrange degree ``q``.
     period_steps : int
         Coarse steps per period ``P`` (the breakpoints of (25)-(27) lie on multiples of ``P h``).
+    extra : tuple of (float, float)
+        Further ``(a_max, a_min)`` pairs (1/s) the mesh must also resolve: the mesh function is then the least
+        of their mesh functions at every ``s`` (what a sweep over gains needs: a mesh as fine as each point's).
 
     Returns
     -------
@@ -80,7 +90,7 @@ def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period
         exp(a_max s / (q + 1))`` (``c`` = `GRADE_SAFETY`): in each coarse step ``[j h, (j + 1) h]`` the fewest
         steps of equal length in the mesh variable ``U(s) = int_0^s ds' / k(s')`` with ``Delta U <= 1``, so every
         step is at most the mesh function at its end, and every coarse point is a mesh point. Just ``[h] * P``
-        if ``c a_min >= a_max``.
+        if ``c a_min >= a_max`` for every pair.
 
     Notes
     -----
@@ -90,10 +100,71 @@ def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period
     proportional to ``h`` (at fixed positions ``s``), so the error keeps falling as a power of ``h`` (measured
     order ``q`` to ``q + 2`` on the stiff paper network) instead of stalling at the layer's resolution; the layer
     costs about ``(q + 1) / (c a_min h)`` extra steps per period, whatever ``a_max``. For the breakpoints of
-    eqs. (25)-(27) of Palafox & Spong with delays on the grid.
+    eqs. (25)-(27) of Palafox & Spong with delays on the grid. With `extra`, ``U`` has no closed form and is
+    integrated by the trapezoidal rule on 4096 points per coarse step (the mesh needs ``Delta U <= 1`` only up to
+    that rule's error, far below a step).
     """
-    if not (rate_max > 0 and rate_min > 0) or GRADE_SAFETY * rate_min >= rate_max:
+    pairs = [(float(a), float(b)) for a, b in ((rate_max, rate_min), *extra)
+             if a > 0 and b > 0 and GRADE_SAFETY * b < a]
+    if not pairs:
         return [h] * period_steps
+    if len(pairs) == 1:
+        return _graded_steps_one(h, *pairs[0], degree, period_steps)
+    phi0 = np.array([GRADE_SAFETY * b / a for a, b in pairs])
+    growth = np.array([a / (degree + 1) for a, _ in pairs])
+    s_full = float(np.max(np.log(1 / phi0) / growth))
+    steps: list[float] = []
+    for j in range(period_steps):
+        start, end = j * h, (j + 1) * h
+        if start >= s_full:
+            return steps + [h] * (period_steps - j)
+        s = np.linspace(start, end, _ENVELOPE_SAMPLES + 1)
+        density = np.maximum(1.0, np.max(np.exp(-growth[:, None] * s[None, :]) / phi0[:, None], axis=0)) / h
+        u = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(s))])
+        n = max(1, math.ceil(u[-1] - 1e-9))
+        points = [start] + [float(np.interp(i * u[-1] / n, u, s)) for i in range(1, n)] + [end]
+        steps.extend(b - a for a, b in zip(points, points[1:]))
+    return steps
+
+
+def envelope_pairs(pairs, degree: int, samples: int = 4096) -> list[tuple[float, float]]:
+    """The ``(a_max, a_min)`` pairs whose mesh function is the finest of all `pairs` somewhere: the rest add nothing.
+
+    Parameters
+    ----------
+    pairs : iterable of (float, float)
+        Fastest and slowest positive node rates (1/s) of some runs.
+    degree : int
+        The Lagrange degree ``q``.
+    samples : int
+        Points of ``s`` (from 0 to where the last mesh function reaches ``h``) at which the finest is found.
+
+    Returns
+    -------
+    list of (float, float)
+        The pairs that attain the least ``phi(s)`` (`graded_steps`) at some sampled ``s``, sorted; pairs that
+        need no grading (``c a_min >= a_max``) are left out.
+
+    Notes
+    -----
+    ``log(1 / phi) = log(a_max / (c a_min)) - a_max s / (q + 1)`` is a line in ``s`` per pair, so the finest mesh
+    function follows the upper envelope of a few lines whatever the number of runs; sampling it at `samples`
+    points finds them (a pair attaining it only between samples is within one sample's width of the next one).
+    For the graded meshes of sweeps of eqs. (25)-(27) of Palafox & Spong.
+    """
+    arr = np.array([(a, b) for a, b in pairs if a > 0 and b > 0 and GRADE_SAFETY * b < a], dtype=float)
+    if arr.size == 0:
+        return []
+    arr = np.unique(arr, axis=0)
+    intercept = np.log(arr[:, 0] / (GRADE_SAFETY * arr[:, 1]))
+    slope = arr[:, 0] / (degree + 1)
+    s = np.linspace(0.0, float(np.max(intercept / slope)), samples)
+    best = np.unique(np.argmax(intercept[:, None] - slope[:, None] * s[None, :], axis=0))
+    return [(float(a), float(b)) for a, b in arr[best]]
+
+
+def _graded_steps_one(h, rate_max, rate_min, degree, period_steps):
+    """`graded_steps` for one pair of rates: the mesh variable in closed form."""
     phi0, g = GRADE_SAFETY * rate_min / rate_max, rate_max / (degree + 1)
     s_full = math.log(1 / phi0) / g  # where the mesh function reaches h
     u_full = (1 - phi0) / (h * phi0 * g)
@@ -116,60 +187,6 @@ def graded_steps(h: float, rate_max: float, rate_min: float, degree: int, period
     return steps
 
 
-def _nodes_mp(q: int):
-    return [(1 - mpmath.cos(mpmath.pi * i / q)) / 2 for i in range(q + 1)]
-
-
-def _phi_mp(x, n_max: int):
-    """``phi_1 .. phi_n_max`` at the mpmath number `x` (``phi_n(x) = sum_m x^m / (m + n)!``)."""
-    if abs(x) <= 1:
-        # phi_n_max by its series (terms below 1e-50 relative by m = 40), then down: phi_n = x phi_(n+1) + 1/n!
-        term = top = 1 / mpmath.factorial(n_max)
-        for m in range(1, 40):
-            term *= x / (m + n_max)
-            top += term
-        out = [top]
-        for n in range(n_max - 1, 0, -1):
-            out.append(x * out[-1] + 1 / mpmath.factorial(n))
-        return out[::-1]
-    out, partial = [], mpmath.mpf(0)
-    ex = mpmath.exp(x)
-    for n in range(1, n_max + 1):  # the closed form, for |x| > 1 (its cancellation is covered by 50 digits)
-        partial += x ** (n - 1) / mpmath.factorial(n - 1)
-        out.append((ex - partial) / x ** n)
-    return out
-
-
-@lru_cache(maxsize=16)
-def _lagrange_mp(q: int):
-    """Chebyshev-Lobatto nodes on [0, 1] and the monomial coefficients of their Lagrange basis (mpmath)."""
-    c = _nodes_mp(q)
-    V = mpmath.matrix([[ci ** j for j in range(q + 1)] for ci in c])
-    return c, V ** -1  # l_j(theta) = sum_m coef[m, j] theta^m
-
-
-@lru_cache(maxsize=8192)
-def _weights(a: float, k: float, q: int):
-    """Node weights of one step of length `k` at rate `a`: ``E`` (q,) and ``W`` (q, q + 1), nodes 1..q.
-
-    ``x(c_i k) = E_i x(0) + k sum_j W_ij g(c_j k)`` is exact when ``g`` is a polynomial of degree `q`.
-    """
-    with mpmath.workdps(50):
-        c, coef = _lagrange_mp(q)
-        z = mpmath.mpf(a) * mpmath.mpf(k)
-        E, W = np.empty(q), np.empty((q, q + 1))
-        fact = [mpmath.factorial(m) for m in range(q + 1)]
-        for i in range(1, q + 1):
-            x = -z * c[i]
-            phi = _phi_mp(x, q + 1)
-            # int_0^c e^{-z (c - th)} th^m dth = c^(m + 1) m! phi_(m + 1)(-z c)
-            mom = [c[i] ** (m + 1) * fact[m] * phi[m] for m in range(q + 1)]
-            E[i - 1] = float(mpmath.exp(x))
-            for j in range(q + 1):
-                W[i - 1, j] = float(mpmath.fsum(mom[m] * coef[m, j] for m in range(q + 1)))
-    return E, W
-
-
 @dataclass(frozen=True)
 class ExpoGraded(Method):
     """Exponential Lagrange steps of degree `degree` on a mesh graded after every delay breakpoint (module docstring).
@@ -179,19 +196,25 @@ class ExpoGraded(Method):
     degree : int
         The Lagrange degree ``q`` (2 to 12): order ``q + 1`` on non-stiff steps, ``q + 2`` for even ``q``, ``q`` to
         ``q + 2`` measured on stiff networks.
+    mesh_rates : tuple of (float, float)
+        Further ``(fastest, slowest)`` node rates (1/s, > 0) the graded mesh must resolve besides the network's
+        own (`graded_steps`): the mesh is designed when the plan is built, so runs with other gains keep it;
+        `teleop_analysis.sim.sweep` sets this from the swept gains. Empty by default.
 
-    The linear level with every coupling delayed only; gains fixed when built (the weights are mpmath numbers).
+    The linear level with every coupling delayed only. The gains are run-time inputs (a run, a sweep or a
+    sensitivity may change them), but the mesh is the one designed for the network's rates and `mesh_rates`.
     """
 
     degree: int = 8
+    mesh_rates: tuple = ()
 
     name: ClassVar[str] = "expo-graded"
     summary: ClassVar[str] = ("exponential Lagrange steps of degree q at Chebyshev-Lobatto nodes on a mesh graded "
                               "after each delay breakpoint; the fastest for the linear network at tight accuracy")
     order: ClassVar[str] = "q + 1 (odd q) or q + 2 (even q); q to q + 2 on stiff networks"
     levels: ClassVar[tuple] = ("linear",)
-    fixed_gains: ClassVar[bool] = True
-    batchable: ClassVar[bool] = False
+    fixed_gains: ClassVar[bool] = False
+    batchable: ClassVar[bool] = True
 
     @property
     def min_order(self) -> int:
@@ -202,6 +225,51 @@ class ExpoGraded(Method):
         if not (isinstance(self.degree, int) and not isinstance(self.degree, bool) and 2 <= self.degree <= 12):
             raise ValueError(f"expo-graded.degree must be an integer from 2 to 12 (the Lagrange degree), got "
                              f"{self.degree!r}")
+        pairs = self.mesh_rates
+        ok = isinstance(pairs, (tuple, list))
+        clean = []
+        for pair in pairs if ok else ():
+            if not (isinstance(pair, (tuple, list)) and len(pair) == 2
+                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+                            for v in pair)):
+                ok = False
+                break
+            clean.append((float(pair[0]), float(pair[1])))
+        if not ok:
+            raise ValueError(f"expo-graded.mesh_rates must be a list of (fastest, slowest) pairs of rates > 0 "
+                             f"(1/s), got {self.mesh_rates!r}")
+        object.__setattr__(self, "mesh_rates", tuple(sorted(set(clean))))
+
+    def for_points(self, plan: "GradedPlan", parameters) -> "ExpoGraded":
+        """This method with `mesh_rates` extended so the mesh resolves the rates of every row of `parameters`.
+
+        Parameters
+        ----------
+        plan : GradedPlan
+            The plan of the network's own gains (its ``rates`` give each row's node rates).
+        parameters : ndarray, shape (n_points, n_p)
+            The gains of a sweep (1/s).
+
+        Returns
+        -------
+        ExpoGraded
+            With the ``(fastest, slowest)`` rate pairs of the rows that shape the finest mesh function somewhere
+            (`envelope_pairs`); ``self`` if they add nothing.
+
+        Notes
+        -----
+        For sweeps of eqs. (25)-(27) of Palafox & Spong: every point then runs on a mesh at least as fine as its
+        own (`graded_steps`).
+        """
+        P = np.atleast_2d(np.asarray(parameters, dtype=float))
+        a = np.asarray(plan.rates.map(P.shape[0])(P.T))
+        fast = a.max(axis=0)
+        slow = np.where(a > 0, a, np.inf).min(axis=0)
+        pairs = [(float(f), float(s)) for f, s in zip(fast, slow) if np.isfinite(s)]
+        pairs.append((plan.info["fastest_rate"], plan.info["slowest_rate"]))
+        wanted = envelope_pairs(pairs + list(self.mesh_rates), self.degree)
+        new = tuple(sorted(set(wanted) - {(plan.info["fastest_rate"], plan.info["slowest_rate"])}))
+        return self if new == self.mesh_rates else dataclasses.replace(self, mesh_rates=new)
 
     def build(self, model, grid, generated, settings) -> "GradedPlan":
         """The `GradedPlan` of `model` on the coarse `grid` (see `build_graded`)."""
@@ -231,9 +299,20 @@ class GradedPlan(Plan):
         For each coarse point ``j h`` of the period (``j = 1 .. P``), the index of the step ending on it.
     degree : int
         ``q``: nodes 1..q stored per step, so ``S q`` node columns per period.
+    lengths : list of float
+        The distinct step lengths, s (each step of `steps` is one of them).
+    rates : casadi.Function
+        ``rates(p) -> a``: the distinct node rates (1/s) as functions of the gains.
+    rate_index : ndarray of int
+        For each state component, its rate in ``rates``.
+    layout : tuple of ndarray
+        ``(nz, row, col, scaled)``: for each nonzero of a step's weight matrix (see `_step_function`), its place
+        ``nz`` among the nonzeros, and the row (``q c + i``) and rate column (``rate_index[r]``) of a
+        `rate_weights` table it comes from; ``scaled`` marks the ``W`` entries (multiplied by the step).
     period : casadi.Function
-        ``period(x, Z_m..., W) -> Y``: one period from the state at its start, the delayed values ``Z_m``
-        (``n_m x (S q + 1)``, at the period's nodes one delay earlier) and the exogenous inputs at its nodes.
+        ``period(x, Z_m..., W, Om, p) -> Y``: one period from the state at its start, the delayed values ``Z_m``
+        (``n_m x (S q + 1)``, at the period's nodes one delay earlier), the exogenous inputs at its nodes, the
+        weights ``Om`` (`omega`) and the gains.
     post : casadi.Function
         ``post(x, z_m..., w, p) -> (outputs, coupling)`` at one point.
     post_numpy : callable
@@ -251,6 +330,10 @@ class GradedPlan(Plan):
     steps: list
     cell_ends: list
     degree: int
+    lengths: list
+    rates: ca.Function
+    rate_index: np.ndarray
+    layout: tuple
     period: ca.Function
     post: ca.Function
     post_numpy: object
@@ -268,58 +351,112 @@ class GradedPlan(Plan):
         """Stored node columns before ``t = 0``: the largest delay in periods times `period_columns`."""
         return max(m for m, _ in self.groups) // self.period_steps * self.period_columns
 
+    @property
+    def weight_width(self) -> int:
+        """Weights per rate and step length: ``q (q + 2)`` (``E`` and the ``q + 1`` columns of ``W``)."""
+        return self.degree * (self.degree + 2)
+
+    @property
+    def weight_nonzeros(self) -> int:
+        """Nonzeros of one step's weight matrix: ``n_x q (q + 2)``."""
+        return self.n_x * self.weight_width
+
     def node_offsets(self) -> np.ndarray:
         """Times of the node columns of one period after its start (s): ``S q`` values ending at ``P h``."""
         if self._offsets is None:
-            c = np.array([float(v) for v in _nodes_mp(self.degree)])
+            c = nodes(self.degree)
             starts = np.concatenate([[0.0], np.cumsum(self.steps)[:-1]])
             self._offsets = np.concatenate([s + k * c[1:] for s, k in zip(starts, self.steps)])
         return self._offsets
 
-    def saved_columns(self) -> list[int]:
-        """Columns of one period's node values (0-based, after its left end) at the saved coarse points."""
-        every = self.settings.save_every
+    def rate_weights(self, p) -> np.ndarray:
+        """The weights of every distinct rate and step length at the gains `p`: ``(q (q + 2), n_k n_a)``.
+
+        Column ``s n_a + u`` holds the weights (`teleop_analysis.sim.methods._phi.weights_function`) at
+        ``z = a_u(p) k_s``; each distinct ``z`` is evaluated once.
+        """
+        a = np.asarray(self.rates(np.asarray(p, dtype=float))).ravel()
+        z = np.concatenate([a * k for k in self.lengths])
+        return numeric_weights(z, self.degree).T
+
+    def omega(self, table):
+        """The weight matrices' nonzeros ``Om`` (``n_x q (q + 2) x n_k``) from a `rate_weights` table (numbers or MX).
+
+        Column ``s`` holds the nonzeros of step length ``s``'s weight matrix (`_step_function`), each the table's
+        entry at ``z = a k_s`` of its row's rate, the ``W`` entries times ``k_s``.
+        """
+        nz, row, col, scaled = self.layout
+        n_a = self.rates.size1_out(0)
+        cols = []
+        for s, k in enumerate(self.lengths):
+            scale = np.where(scaled, k, 1.0)
+            if isinstance(table, np.ndarray):
+                column = np.empty(len(nz))
+                column[nz] = table[row, s * n_a + col] * scale
+            else:
+                flat = (row + (s * n_a + col) * table.shape[0])[np.argsort(nz)]
+                column = table[flat.tolist()] * ca.DM(scale[np.argsort(nz)])
+            cols.append(column)
+        return np.stack(cols, axis=1) if isinstance(table, np.ndarray) else ca.horzcat(*cols)
+
+    def omega_function(self) -> ca.Function:
+        """``omega(p) -> Om``: `omega` of the weights computed in casadi from the gains (differentiable)."""
+        p = ca.MX.sym("p", self.rates.size1_in(0))
+        a = self.rates(p)
+        z = ca.vertcat(*[a * k for k in self.lengths])
+        table = weights_function(self.degree).map(z.numel())(z.T)
+        return ca.Function("graded_omega", [p], [self.omega(table)], ["p"], ["Om"])
+
+    def saved_columns(self, every: int | None = None) -> list[int]:
+        """Columns of one period's node values (0-based, after its left end) at every `every`-th coarse point."""
+        every = self.settings.save_every if every is None else every
         return [(self.cell_ends[k - 1] + 1) * self.degree - 1 for k in range(every, self.period_steps + 1, every)]
 
-    def segment(self, K: int) -> ca.Function:
-        """``K`` periods chained as nested casadi calls: ``seg(Xw, W) -> (X_saved, Xw_next)`` (cached).
+    def segment(self, K: int, every: int | None = None, jit: bool | None = None) -> ca.Function:
+        """``K`` periods chained as nested casadi calls: ``seg(Xw, W, Om, p) -> (X_saved, Xw_next)`` (cached).
 
         ``Xw`` holds the `history_columns` + 1 node columns up to the segment's start, ``W`` the exogenous
-        inputs at the segment's ``K S q + 1`` node times (`stage_inputs`). With ``settings.compile`` the segment
-        is compiled to C by casadi's JIT.
+        inputs at the segment's ``K S q + 1`` node times (`stage_inputs`), ``Om`` the weights (`omega`), ``p``
+        the gains. ``X_saved`` holds every `every`-th coarse point (default ``settings.save_every``). With `jit`
+        (default ``settings.compile``) the segment is compiled to C by casadi's JIT.
         """
-        if K in self._segments:
-            return self._segments[K]
+        every = self.settings.save_every if every is None else every
+        jit = self.settings.compile if jit is None else jit
+        key = (K, every, jit)
+        if key in self._segments:
+            return self._segments[key]
         n_x, C, H = self.n_x, self.period_columns, self.history_columns
         P = self.period_steps
-        n_w = self.period.size1_in(self.period.n_in() - 1)
+        n_w = self.period.size1_in(len(self.groups) + 1)
         Xw = ca.MX.sym("Xw", n_x, H + 1)
         W = ca.MX.sym("W", n_w, K * C + 1)
+        Om = ca.MX.sym("Om", self.weight_nonzeros, len(self.lengths))
+        p = ca.MX.sym("p", self.rates.size1_in(0))
         cols = Columns(Xw)
-        keep = self.saved_columns()
+        keep = self.saved_columns(every)
         saved = []
         for i in range(K):
             n0 = H + i * C  # local column of the period's left end
             Z = [rows(cols.cols(n0 - m // P * C, C + 1), idx) for m, idx in self.groups]
-            Y = self.period(cols.last(), *Z, W[:, i * C:(i + 1) * C + 1])
+            Y = self.period(cols.last(), *Z, W[:, i * C:(i + 1) * C + 1], Om, p)
             cols.append(Y)
             saved.append(Y[:, keep])
-        opts = jit_options(self.settings)
+        opts = jit_options(self.settings) if jit else {}
         xwin = cols.cols(K * C, H + 1)
-        fun = ca.Function(f"graded_segment{K}", [Xw, W], [ca.horzcat(*saved), xwin], ["Xw", "W"],
-                          ["X", "Xw_next"], opts)
-        self._segments[K] = fun
+        fun = ca.Function(f"graded_segment{K}", [Xw, W, Om, p], [ca.horzcat(*saved), xwin],
+                          ["Xw", "W", "Om", "p"], ["X", "Xw_next"], opts)
+        self._segments[key] = fun
         return fun
 
     def run(self, x0, p, check):
-        """Run the plan (`run_graded`); the gains `p` are the ones the plan was built with.
+        """Run the plan (`run_graded`) with the gains `p`.
 
         Parameters
         ----------
         x0 : ndarray, shape (n_x,)
             The state at 0.
         p : ndarray
-            The gains (fixed when built: checked by `teleop_analysis.sim.simulate`).
+            The gains, in the model's parameter order (1/s).
         check : callable
             ``check(block, t_first, dt)`` on every saved block.
 
@@ -332,16 +469,17 @@ class GradedPlan(Plan):
         -----
         Solves eqs. (25)-(27) of Palafox & Spong by the method of the module docstring.
         """
-        return run_graded(self, x0, check)
+        return run_graded(self, x0, p, check)
 
     def prepare(self) -> None:
         """Build the one segment function `run` calls, as `Plan.prepare` says."""
         self.segment(self.segment_periods(self.n_periods())[0])
 
-    def n_periods(self) -> int:
-        """Periods to the first saved coarse point at or after the horizon."""
-        every = self.settings.save_every
-        n_coarse = every * -(-int(np.ceil(self.settings.horizon / self.h - 1e-9)) // every)
+    def n_periods(self, n_coarse: int | None = None) -> int:
+        """Periods to the first saved coarse point at or after the horizon (or to `n_coarse` coarse points)."""
+        if n_coarse is None:
+            every = self.settings.save_every
+            n_coarse = every * -(-int(np.ceil(self.settings.horizon / self.h - 1e-9)) // every)
         return -(-n_coarse // self.period_steps)
 
     def segment_periods(self, n_periods: int) -> tuple[int, int]:
@@ -361,6 +499,87 @@ class GradedPlan(Plan):
         offs = self.node_offsets()
         t = np.concatenate([[period0 * T0]] + [(period0 + i) * T0 + offs for i in range(K)])
         return exogenous_values(self.model, t)
+
+    def horizon_function(self, stride: int = 1, weights_input: bool = False) -> ca.Function:
+        """The whole run as one casadi ``Function`` ``run(x0, p) -> (states, final)``: the segments of `run`, chained.
+
+        Parameters
+        ----------
+        stride : int
+            Keep every `stride`-th coarse grid point in ``states`` (>= 1).
+        weights_input : bool
+            Take the weights as a third input ``table`` (a `rate_weights` table, so a sweep computes each
+            distinct ``a k`` once in float64) instead of computing them from ``p`` inside the graph.
+
+        Returns
+        -------
+        casadi.Function
+            Inputs ``x0`` (n_x, the state at 0 and the constant history) and ``p`` (the gains); outputs
+            ``states`` (n_x x n_kept, coarse points ``0, stride, 2 stride, ...``) and ``final`` (n_x, at the last
+            coarse point ``n h >= horizon``).
+
+        Notes
+        -----
+        Eqs. (25)-(27) of Palafox & Spong by the method of the module docstring, as `run` computes them (the same
+        period functions; the weights in casadi instead of their float64 table: equal to round-off).
+        """
+        n_x, H = self.n_x, self.history_columns
+        n_coarse = int(np.ceil(self.settings.horizon / self.h - 1e-9))
+        x0 = ca.MX.sym("x0", n_x)
+        p = ca.MX.sym("p", self.rates.size1_in(0))
+        if weights_input:
+            table = ca.MX.sym("table", self.weight_width, len(self.lengths) * self.rates.size1_out(0))
+            Om = self.omega(table)
+        else:
+            Om = self.omega_function()(p)
+        K, n_seg = self.segment_periods(self.n_periods(n_coarse))
+        seg = self.segment(K, every=1, jit=False)
+        window = ca.repmat(x0, 1, H + 1)
+        kept = [x0]
+        for i in range(n_seg):
+            X, window = seg(window, self.stage_inputs(i * K, K), Om, p)
+            kept.append(X)
+        allx = ca.horzcat(*kept)[:, :n_coarse + 1]
+        ins, names = ([x0, p, table], ["x0", "p", "table"]) if weights_input else ([x0, p], ["x0", "p"])
+        return ca.Function("run", ins, [allx[:, list(range(0, n_coarse + 1, stride))], allx[:, n_coarse]],
+                           names, ["states", "final"])
+
+    def sweep_function(self, stride: int = 1):
+        """``(horizon_function(stride, weights_input=True), sweep_inputs)``: the weights come in, as float64 tables.
+
+        Parameters
+        ----------
+        stride : int
+            As for `horizon_function`.
+
+        Returns
+        -------
+        run : casadi.Function
+        inputs : callable
+        """
+        return self.horizon_function(stride, weights_input=True), self.sweep_inputs
+
+    def sweep_inputs(self, P: np.ndarray) -> list[np.ndarray]:
+        """The extra inputs of ``horizon_function(weights_input=True)`` for the gains of every row of `P`.
+
+        Parameters
+        ----------
+        P : ndarray, shape (n_points, n_p)
+            Gains per run (1/s).
+
+        Returns
+        -------
+        list of ndarray
+            One array, the `rate_weights` tables side by side: ``(q (q + 2), n_points n_k n_a)``.
+
+        Notes
+        -----
+        For sweeps of eqs. (25)-(27) of Palafox & Spong: each distinct ``a k`` over all rows is evaluated once.
+        """
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        a = np.asarray(self.rates.map(P.shape[0])(P.T))  # (n_a, n_points)
+        z = np.concatenate([a * k for k in self.lengths]).T.ravel()  # per point: s n_a + u
+        return [numeric_weights(z, self.degree).T]
 
 
 def build_graded(model, settings, h: float, f: ca.Function, groups: list, post: ca.Function, post_numpy, info: dict,
@@ -386,7 +605,7 @@ def build_graded(model, settings, h: float, f: ca.Function, groups: list, post: 
     info : dict
         Choices so far (updated).
     method : ExpoGraded
-        Its `degree` is the Lagrange degree ``q``.
+        Its `degree` is the Lagrange degree ``q``; its `mesh_rates` shape the mesh.
 
     Returns
     -------
@@ -395,8 +614,8 @@ def build_graded(model, settings, h: float, f: ca.Function, groups: list, post: 
     Raises
     ------
     ValueError
-        If the rhs is not affine with a diagonal undelayed part (the nonlinear level, or a coupling without
-        delay).
+        If the rhs is not affine with a diagonal undelayed part for every value of the gains (the nonlinear
+        level, or a coupling without delay).
 
     Notes
     -----
@@ -409,88 +628,113 @@ def build_graded(model, settings, h: float, f: ca.Function, groups: list, post: 
     Wsym, Psym = ca.SX.sym("w", n_w), ca.SX.sym("p", len(p_values))
     rhs = f(X, *Z, Wsym, Psym)
     lin_vars = ca.vertcat(X, *Z, Wsym)
-    jall = ca.jacobian(rhs, lin_vars)  # one Jacobian, split by columns below
-    cuts = np.cumsum([0, n_x] + [z.numel() for z in Z] + [n_w]).tolist()
-    blocks = ca.horzsplit(jall, cuts)
-    jac = blocks[0]
+    jall = ca.jacobian(rhs, lin_vars)
+    jac = ca.jacobian(rhs, X)
     if (not groups or ca.depends_on(jall, lin_vars) or not (jac.sparsity().is_diag() or jac.nnz() == 0)):
         raise ValueError("settings.method = 'expo-graded' needs a network whose rhs is affine with a diagonal "
                          "undelayed part (the linear level with every coupling delayed): use rk4 or gauss2")
-    pv = ca.DM(p_values)
-
-    def numeric(expr):
-        return ca.DM(ca.evalf(ca.substitute(expr, Psym, pv)))
-
-    a = -np.asarray(numeric(ca.diag(jac))).ravel() if jac.nnz() else np.zeros(n_x)
-    jz = [numeric(b) for b in blocks[1:1 + len(Z)]]
-    jw = numeric(blocks[-1]) if n_w else None
+    diag = [-ca.SX(jac[r, r]) for r in range(n_x)]
+    unique: dict[str, int] = {}
+    exprs, rate_index = [], np.empty(n_x, dtype=int)
+    for r, e in enumerate(diag):  # the x and y rows of a node share one rate expression
+        key = str(e)
+        if key not in unique:
+            unique[key] = len(exprs)
+            exprs.append(e)
+        rate_index[r] = unique[key]
+    rates = ca.Function("rates", [Psym], [ca.vertcat(*exprs)], ["p"], ["a"])
+    a = np.asarray(rates(p_values)).ravel()[rate_index]
+    # The rhs is affine: x' = -a x + sum_m J_m z_m + J_w w + g0, the J's and g0 functions of the gains only.
     zero = ca.DM.zeros(lin_vars.numel())
-    g0 = np.asarray(ca.evalf(ca.substitute(ca.substitute(rhs, Psym, pv), lin_vars, zero))).ravel()
+    jz = [ca.substitute(ca.jacobian(rhs, z), lin_vars, zero) for z in Z]
+    jw = ca.substitute(ca.jacobian(rhs, Wsym), lin_vars, zero)
+    g0 = ca.substitute(rhs, lin_vars, zero)
+    coupling = ca.Function("coupling", [Psym], [*jz, jw, g0])
     period_steps = math.gcd(*[m for m, _ in groups])
     q = method.degree
     positive = a[a > 0]
     rate_min = float(positive.min()) if positive.size else 0.0
     rate = float(a.max()) if a.size else 0.0
-    steps = graded_steps(h, rate, rate_min, q, period_steps)
+    steps = graded_steps(h, rate, rate_min, q, period_steps, method.mesh_rates)
     ends = np.cumsum(steps) / h
     cell_ends = [int(np.argmin(np.abs(ends - j))) for j in range(1, period_steps + 1)]
+    lengths = sorted(set(steps))
     sym = ca.MX if n_x >= _SPARSE_STATES else ca.SX
-    funcs = {k: _step_function(jz, jw, g0, a, k, q, groups, n_x, n_w, sym) for k in sorted(set(steps))}
-    period = _period_function([funcs[k] for k in steps], groups, n_x, n_w, q)
+    sparsity, layout = _weight_layout(n_x, q, rate_index)
+    funcs = {k: _step_function(coupling, sparsity, q, groups, n_x, n_w, sym) for k in lengths}
+    period = _period_function([funcs[k] for k in steps], [lengths.index(k) for k in steps], coupling, groups, n_x,
+                              n_w, q, len(lengths), sparsity.nnz(), len(p_values))
     n_cells = sum(1 for j, e in enumerate(cell_ends) if e - (cell_ends[j - 1] if j else -1) > 1)
     info.update(method="expo-graded", step=h, degree=q, period_steps=period_steps, steps_per_period=len(steps),
                 extra_steps=len(steps) - period_steps, graded_cells=n_cells, fastest_rate=rate, slowest_rate=rate_min,
                 mesh=(f"step {h:.6g} s; after each breakpoint (every {period_steps * h:.6g} s) {n_cells} coarse "
                       f"step(s) cut into {len(steps) - period_steps + n_cells} steps from {steps[0]:.3g} s"))
-    return GradedPlan(model, settings, h, method, groups, period_steps, steps, cell_ends, q, period, post,
-                      post_numpy, info)
+    return GradedPlan(model, settings, h, method, groups, period_steps, steps, cell_ends, q, lengths, rates,
+                      rate_index, layout, period, post, post_numpy, info)
 
 
-def _step_function(jz, jw, g0, a, k, q, groups, n_x, n_w, sym):
-    """One step of length `k`: ``step(x, Z_m..., w) -> Y`` (n_x x q, the state at nodes 1..q), one sparse product."""
-    # B maps vec([x, G]) (column-major, n_x (q + 2)) to vec(Y): row r + i n_x holds E_i at column r and
-    # k W_ij at column r + (j + 1) n_x, with the weights of row r's rate.
-    r = np.arange(n_x)
-    ew = np.empty((n_x, q, q + 2))
-    for rate in set(a.tolist()):
-        E, W = _weights(float(rate), float(k), q)
-        ew[a == rate] = np.hstack([E[:, None], k * W])
-    rows = np.broadcast_to(r[:, None, None] + np.arange(q)[None, :, None] * n_x, ew.shape).ravel()
-    cols = np.broadcast_to(r[:, None, None] + np.arange(q + 2)[None, None, :] * n_x, ew.shape).ravel()
-    nz = ew.ravel() != 0.0
-    B = ca.DM.triplet(rows[nz].tolist(), cols[nz].tolist(), ca.DM(ew.ravel()[nz]), n_x * q, n_x * (q + 2))
+def _weight_layout(n_x: int, q: int, rate_index: np.ndarray):
+    """The sparsity of a step's weight matrix ``B`` and where each nonzero comes from in a `rate_weights` table.
+
+    ``B`` (``n_x q x n_x (q + 2)``) maps ``vec([x, G])`` (column-major: the state, then the forcing at the q + 1
+    nodes) to ``vec(Y)``: row ``r + i n_x`` holds ``E_i`` at column ``r`` and ``k W_ij`` at column
+    ``r + (j + 1) n_x``, with the weights of row ``r``'s rate. Returns ``(sparsity, (nz, row, col, scaled))``.
+    """
+    r, i, c = (a.ravel() for a in np.meshgrid(np.arange(n_x), np.arange(q), np.arange(q + 2), indexing="ij"))
+    rows, cols = r + i * n_x, r + c * n_x
+    sp = ca.Sparsity.triplet(n_x * q, n_x * (q + 2), rows.tolist(), cols.tolist())
+    nz = np.empty(rows.size, dtype=int)
+    nz[np.lexsort((rows, cols))] = np.arange(rows.size)  # casadi stores nonzeros column by column, rows ascending
+    assert sp.nnz() == rows.size
+    return sp, (nz, q * c + i, rate_index[r], c > 0)
+
+
+def _step_function(coupling, sparsity, q, groups, n_x, n_w, sym):
+    """One step: ``step(x, Z_m..., w, b, J_m..., J_w, g0) -> Y`` (n_x x q, the state at nodes 1..q).
+
+    ``b`` holds the nonzeros of the step's weight matrix (`_weight_layout`), ``J_m``, ``J_w``, ``g0`` the affine
+    coupling at the gains (`build_graded`): the forcing at the q + 1 nodes is ``G = sum_m J_m Z_m + J_w w + g0``,
+    and the step one sparse product ``vec(Y) = B vec([x, G])``, as when the weights were numbers.
+    """
     x = sym.sym("x", n_x)
     Z = [sym.sym(f"z{m}", len(idx), q + 1) for m, idx in groups]
     w = sym.sym("w", n_w, q + 1)
-    G = 0
-    for J, zm in zip(jz, Z):
-        G = G + ca.mtimes(J, zm)
-    if n_w and jw.nnz():
-        G = G + ca.mtimes(jw, w)
-    if np.any(g0):
-        G = G + ca.repmat(ca.DM(g0), 1, q + 1)
+    b = sym.sym("b", sparsity.nnz())
+    J = [sym.sym(f"J{m}", coupling.sparsity_out(k)) for k, (m, _) in enumerate(groups)]
+    Jw = sym.sym("Jw", coupling.sparsity_out(len(groups)))
+    g0 = sym.sym("g0", n_x)
+    G = ca.repmat(g0, 1, q + 1)
+    for Jm, zm in zip(J, Z):
+        G = G + ca.mtimes(Jm, zm)
+    if n_w:
+        G = G + ca.mtimes(Jw, w)
+    B = sym(sparsity, b)
     Y = ca.reshape(ca.mtimes(B, ca.vec(ca.horzcat(x, G))), n_x, q)
-    return ca.Function("graded_step", [x, *Z, w], [Y], ["x", *[f"z{m}" for m, _ in groups], "w"], ["Y"])
+    return ca.Function("graded_step", [x, *Z, w, b, *J, Jw, g0], [Y])
 
 
-def _period_function(funcs, groups, n_x, n_w, q):
-    """The steps of one period chained: ``period(x, Z_m..., W) -> Y`` (n_x x S q)."""
+def _period_function(funcs, which, coupling, groups, n_x, n_w, q, n_lengths, nnz, n_p):
+    """The steps of one period chained: ``period(x, Z_m..., W, Om, p) -> Y`` (n_x x S q); the coupling once."""
     C = len(funcs) * q
     x = ca.MX.sym("x", n_x)
     Z = [ca.MX.sym(f"Z{m}", len(idx), C + 1) for m, idx in groups]
     W = ca.MX.sym("W", n_w, C + 1)
+    Om = ca.MX.sym("Om", nnz, n_lengths)
+    p = ca.MX.sym("p", n_p)
+    parts = coupling(p)
+    blocks = ca.horzsplit(Om, 1) if n_lengths > 1 else [Om]
     ys, xc = [], x
-    for j, fn in enumerate(funcs):
+    for j, (fn, s) in enumerate(zip(funcs, which)):
         sl = slice(j * q, j * q + q + 1)
-        Y = fn(xc, *[zm[:, sl] for zm in Z], W[:, sl])
+        Y = fn(xc, *[zm[:, sl] for zm in Z], W[:, sl], blocks[s], *parts)
         ys.append(Y)
         xc = Y[:, q - 1]
-    return ca.Function("graded_period", [x, *Z, W], [ca.horzcat(*ys)], ["x", *[f"Z{m}" for m, _ in groups], "W"],
-                       ["Y"])
+    return ca.Function("graded_period", [x, *Z, W, Om, p], [ca.horzcat(*ys)],
+                       ["x", *[f"Z{m}" for m, _ in groups], "W", "Om", "p"], ["Y"])
 
 
-def run_graded(plan: GradedPlan, x0: np.ndarray, check) -> tuple[np.ndarray, int]:
-    """Run `plan` from `x0` (and its history): the saved states (n_x, n_saved) and the number of steps.
+def run_graded(plan: GradedPlan, x0: np.ndarray, p, check) -> tuple[np.ndarray, int]:
+    """Run `plan` from `x0` (and its history) with the gains `p`: the saved states (n_x, n_saved) and the steps.
 
     Parameters
     ----------
@@ -498,6 +742,8 @@ def run_graded(plan: GradedPlan, x0: np.ndarray, check) -> tuple[np.ndarray, int
         The built method.
     x0 : ndarray
         The state at ``t = 0``.
+    p : ndarray
+        The gains (1/s), in the model's parameter order.
     check : callable
         ``check(block, t_first, dt)``: raises on non-finite or too large saved states.
 
@@ -536,8 +782,12 @@ def run_graded(plan: GradedPlan, x0: np.ndarray, check) -> tuple[np.ndarray, int
     saved = np.empty((n_per * per_saved + 1, plan.n_x))  # transposed: row j is saved point j
     saved[0] = x0
     nxt = np.empty_like(window)
+    p = np.ascontiguousarray(p, dtype=float)
+    om = np.ascontiguousarray(plan.omega(plan.rate_weights(p)).T)  # column-major (nnz, n_k), transposed
     buf, trigger = plan.segment(K).buffer()
     buf.set_arg(0, memoryview(window))
+    buf.set_arg(2, memoryview(om))
+    buf.set_arg(3, memoryview(p))
     buf.set_res(1, memoryview(nxt))
     iterator = range(0, n_per, K)
     if settings.progress:
