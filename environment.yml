@@ -20,6 +20,9 @@ dependencies:
   - mpmath>=1.3
   - tqdm>=4.60
   - latex2mathml>=3.70
+  - dask>=2024.1
+  - xarray>=2023.1
+  - netcdf4>=1.6
   # dev
   - pytest>=7.4
   - pytest-xdist>=3.3

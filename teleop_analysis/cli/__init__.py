@@ -1,7 +1,8 @@
 """The ``teleop-analysis`` command line: one module per command, registered in `COMMANDS`.
 
 Commands: ``verify`` (the claims ledger), ``report`` (ledger, figures, notebooks, page), ``simulate`` and
-``figures`` (a scenario's run and Figs. 5-8), ``stability`` (characteristic roots). A new command is one module
+``figures`` (a scenario's run and Figs. 5-8), ``stability`` (characteristic roots), ``sweep`` (a scenario over a
+grid of its keys, measured by named metrics, on this machine or a Dask cluster). A new command is one module
 here with ``add_parser(subparsers)`` (which sets ``func``) and one entry in `COMMANDS`.
 
 Errors a user can cause (an unknown claim id, a bad value, a file that cannot be read or written) end with one
@@ -14,11 +15,11 @@ import argparse
 import sys
 from typing import Sequence
 
-from . import figures, report, simulate, stability, verify
+from . import figures, report, simulate, stability, sweep, verify
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS = (verify, report, simulate, figures, stability)
+COMMANDS = (verify, report, simulate, figures, stability, sweep)
 """The command modules, in the order ``--help`` lists them."""
 
 

@@ -50,12 +50,15 @@ class Chunk:
         Points in the chunk.
     inputs : tuple of ndarray
         The job function's inputs for the `n` points in casadi's ``map`` layout: input ``i`` of shape
-        ``(rows_i, n cols_i)``, the points side by side.
+        ``(rows_i, n cols_i)``, the points side by side (the job's `Job.pre` may add more where it runs).
+    data : dict, optional
+        Plain per-point data the job's `Job.post` reads (times scales, labels, ...).
     """
 
     index: int
     n: int
     inputs: tuple
+    data: dict | None = None
 
 
 @dataclass
@@ -64,39 +67,46 @@ class Job:
 
     Parameters
     ----------
-    function : casadi.Function
-        The function of one point (its inputs and outputs as for one point; chunks evaluate ``function.map``).
+    function : casadi.Function or None
+        The function of one point (its inputs and outputs as for one point; chunks evaluate ``function.map``);
+        None for a job that is its `post` alone.
     post : callable, optional
         ``post(chunk, outputs) -> result``, run where the chunk ran (on the worker) with the outputs as numpy
         arrays in map layout; must pickle (a module-level function or a dataclass instance). Default: the outputs.
     name : str
         For messages and task keys.
+    pre : callable, optional
+        ``pre(chunk) -> tuple of ndarray``: further inputs computed where the chunk runs (so they are not shipped
+        with it), appended to ``chunk.inputs``; must pickle.
     """
 
-    function: ca.Function
+    function: ca.Function | None
     post: Callable | None = None
     name: str = "sweep"
+    pre: Callable | None = None
     text: str = field(init=False, repr=False)
     key: str = field(init=False)
     _mapped: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        self.text = self.function.serialize()
-        self.key = hashlib.sha256(self.text.encode()).hexdigest()[:16]
-        _LOADED.setdefault(self.key, self.function)
+        self.text = "" if self.function is None else self.function.serialize()
+        self.key = hashlib.sha256(f"{self.name}\n{self.text}".encode()).hexdigest()[:16]
+        if self.function is not None:
+            _LOADED.setdefault(self.key, self.function)
 
     def __getstate__(self) -> dict:
         """Pickle the serialised text only (a live casadi function does not pickle)."""
-        return {"text": self.text, "key": self.key, "post": self.post, "name": self.name}
+        return {"text": self.text, "key": self.key, "post": self.post, "name": self.name, "pre": self.pre}
 
     def __setstate__(self, state: Mapping) -> None:
         self.text, self.key, self.post, self.name = state["text"], state["key"], state["post"], state["name"]
+        self.pre = state["pre"]
         self._mapped = {}
         self.function = None  # rebuilt on first use, once per process (`loaded`)
 
-    def loaded(self) -> ca.Function:
-        """The casadi function, deserialised from `text` at most once per process."""
-        if self.function is None:
+    def loaded(self) -> ca.Function | None:
+        """The casadi function, deserialised from `text` at most once per process (None for a post-only job)."""
+        if self.function is None and self.text:
             if self.key not in _LOADED:
                 _LOADED[self.key] = ca.Function.deserialize(self.text)
                 _COUNT[self.key] = _COUNT.get(self.key, 0) + 1
@@ -124,13 +134,16 @@ class Job:
         -----
         For the sweeps of eqs. (25)-(27) of Palafox & Spong.
         """
-        key = (chunk.n, parallelization, threads)
-        if key not in self._mapped:
-            fun = self.loaded()
-            self._mapped[key] = fun.map(chunk.n, parallelization, threads) if parallelization == "thread" else \
-                fun.map(chunk.n, parallelization)
-        out = self._mapped[key](*chunk.inputs)
-        out = [np.asarray(o) for o in (out if isinstance(out, (list, tuple)) else [out])]
+        fun = self.loaded()
+        out = []
+        if fun is not None:
+            key = (chunk.n, parallelization, threads)
+            if key not in self._mapped:
+                self._mapped[key] = fun.map(chunk.n, parallelization, threads) if parallelization == "thread" else \
+                    fun.map(chunk.n, parallelization)
+            extra = tuple(self.pre(chunk)) if self.pre is not None else ()
+            res = self._mapped[key](*chunk.inputs, *extra)
+            out = [np.asarray(o) for o in (res if isinstance(res, (list, tuple)) else [res])]
         return out if self.post is None else self.post(chunk, out)
 
 
@@ -186,6 +199,16 @@ class Engine:
             The function and its post-processing.
         chunks : sequence of Chunk
             The tasks.
+        """
+        return self.run_many([(job, chunks)])
+
+    def run_many(self, work: Sequence[tuple[Job, Sequence[Chunk]]]) -> Iterator[tuple[int, Any]]:
+        """Run several jobs, each on its chunks (indices unique across all), as one batch of tasks.
+
+        Parameters
+        ----------
+        work : sequence of (Job, sequence of Chunk)
+            The jobs and their chunks (a distributed engine keeps every job in flight at once).
         """
         raise NotImplementedError
 

@@ -60,15 +60,13 @@ class DaskEngine(Engine):
         check_count(self.workers, "engine dask: workers")
         self.timeout = check_seconds(self.timeout, "engine dask: timeout")
 
-    def run(self, job: Job, chunks: Sequence[Chunk]) -> Iterator[tuple[int, object]]:
-        """Run `job` on every chunk as Dask tasks; yield ``(chunk.index, result)`` as each finishes.
+    def run_many(self, work: Sequence[tuple[Job, Sequence[Chunk]]]) -> Iterator[tuple[int, object]]:
+        """Run every job's chunks as Dask tasks, all in flight at once; yield ``(chunk.index, result)`` as they finish.
 
         Parameters
         ----------
-        job : Job
-            Scattered once to every worker.
-        chunks : sequence of Chunk
-            One task each.
+        work : sequence of (Job, sequence of Chunk)
+            Each job is scattered once to every worker; each chunk is one task.
 
         Raises
         ------
@@ -83,10 +81,13 @@ class DaskEngine(Engine):
         from distributed.utils import TimeoutError as DaskTimeout
 
         with self.client() as client, client.as_current():
-            remote = client.scatter(job, broadcast=True, hash=False)
-            prefix = f"teleop-{job.name}-{uuid.uuid4().hex[:8]}"
-            futures = {client.submit(_evaluate, remote, chunk, key=f"{prefix}-{chunk.index}", pure=False):
-                       chunk.index for chunk in chunks}
+            prefix = f"teleop-{uuid.uuid4().hex[:8]}"
+            futures = {}
+            for job, chunks in work:
+                remote = client.scatter(job, broadcast=True, hash=False)
+                for chunk in chunks:
+                    futures[client.submit(_evaluate, remote, chunk, key=f"{prefix}-{job.name}-{chunk.index}",
+                                          pure=False)] = chunk.index
             try:
                 for future in as_completed(futures, timeout=self.timeout):
                     index = futures[future]

@@ -33,19 +33,18 @@ class LocalEngine(Engine):
         """Chunks are run one at a time (the threads share each chunk)."""
         return 1
 
-    def run(self, job: Job, chunks: Sequence[Chunk]) -> Iterator[tuple[int, object]]:
-        """Run `job` on every chunk in order; yield ``(chunk.index, result)``.
+    def run_many(self, work: Sequence[tuple[Job, Sequence[Chunk]]]) -> Iterator[tuple[int, object]]:
+        """Run each job on its chunks in order; yield ``(chunk.index, result)``.
 
         Parameters
         ----------
-        job : Job
-            The function and its post-processing (the live function: nothing is serialised).
-        chunks : sequence of Chunk
-            The tasks.
+        work : sequence of (Job, sequence of Chunk)
+            The jobs (their live functions: nothing is serialised) and their chunks.
 
         Notes
         -----
         For the sweeps of eqs. (25)-(27) of Palafox & Spong.
         """
-        for chunk in chunks:
-            yield chunk.index, job.evaluate(chunk, "thread" if self.threads > 1 else "serial", self.threads)
+        for job, chunks in work:
+            for chunk in chunks:
+                yield chunk.index, job.evaluate(chunk, "thread" if self.threads > 1 else "serial", self.threads)

@@ -159,15 +159,15 @@ def sweep(network: Network, settings: Settings, parameters=None, initial_states=
     method = plan.method.for_points(plan, P)
     if method != plan.method:
         plan = build_plan(model, settings.replace(method=method))
-    run, extra = plan.sweep_function(stride)
+    run, pre = plan.sweep_function(stride)
     eng = resolve_engine(engine, **({"threads": int(threads)} if engine in (None, "local") else {}))
     size = max(1, min(int(chunk), n))
-    chunks = [Chunk(i, min(size, n - s), (X0[s:s + size].T, P[s:s + size].T, *extra(P[s:s + size])))
+    chunks = [Chunk(i, min(size, n - s), (X0[s:s + size].T, P[s:s + size].T))
               for i, s in enumerate(range(0, n, size))]
     build = time.perf_counter() - t0
     t1 = time.perf_counter()
     results = {}
-    done = eng.run(Job(run, name="sweep"), chunks)
+    done = eng.run(Job(run, name="sweep", pre=pre), chunks)
     if progress:
         from tqdm import tqdm
         done = tqdm(done, total=len(chunks), desc="sweep", unit="chunk")

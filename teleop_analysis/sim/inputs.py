@@ -11,7 +11,8 @@ import numpy as np
 
 from ..model.dde import DelayedNetworkModel
 
-__all__ = ["nodes_state", "initial_state", "history_values", "exogenous_values", "exogenous_derivatives"]
+__all__ = ["nodes_state", "network_state", "initial_state", "history_values", "exogenous_values",
+           "exogenous_derivatives"]
 
 
 def nodes_state(model: DelayedNetworkModel) -> np.ndarray:
@@ -28,11 +29,32 @@ def nodes_state(model: DelayedNetworkModel) -> np.ndarray:
         At the linear level each node's initial output ``q_k(0)`` (the offset point (2) of a unicycle), at the
         unicycle level each unicycle's ``(x_c, y_c, phi)``; the state of eqs. (25)-(27) of Palafox & Spong.
     """
+    return network_state(model.network, model.level)
+
+
+def network_state(network, level: str) -> np.ndarray:
+    """`nodes_state` of `network` at `level` without building its model (what a sweep reads for every point).
+
+    Parameters
+    ----------
+    network : Network
+        The network.
+    level : {"linear", "unicycle"}
+        The model level.
+
+    Returns
+    -------
+    ndarray, shape (n_x,)
+        Outputs ``q_k(0)`` at the linear level; at the unicycle level ``(x_c, y_c, phi)`` per unicycle and ``(x, y)``
+        for a master modelled as (25): the state of eqs. (25)-(27) of Palafox & Spong or of its unicycle network.
+    """
     out = []
-    q0 = model.network.initial_outputs()
-    for i, n in enumerate(model.network.nodes):
-        if len(model.node_states[n.name]) == 2:
-            out.extend(q0[i] if model.level == "linear" else (n.x, n.y))
+    q0 = network.initial_outputs()
+    for i, n in enumerate(network.nodes):
+        if level == "linear":
+            out.extend(q0[i])
+        elif n.kind == "master" and network.master_model == "linear":
+            out.extend((n.x, n.y))
         else:
             out.extend((n.x, n.y, n.phi))
     return np.array(out, dtype=float)

@@ -254,7 +254,7 @@ class Plan:
         raise NotImplementedError(f"method {self.method.name!r} has no whole-horizon casadi graph")
 
     def sweep_function(self, stride: int = 1):
-        """What a sweep maps: ``(run, inputs)``, ``run(x0, p, *extra)`` and ``inputs(P) -> list of extra arrays``.
+        """What a sweep maps: ``(run, pre)``, ``run(x0, p, *extra)`` and the computation of ``extra`` (or None).
 
         Parameters
         ----------
@@ -264,9 +264,10 @@ class Plan:
         Returns
         -------
         run : casadi.Function
-            `horizon_function` here (no extra inputs); a plan may take precomputed per-point data instead of
-            computing it in the graph (the graded weights).
-        inputs : callable
-            ``inputs(P)``: the extra inputs for the gains of each row of ``P``, in casadi's map layout.
+            `horizon_function` here (no extra inputs); a plan may take per-point data computed outside the
+            graph instead (the graded weights, each distinct value once per chunk).
+        pre : callable or None
+            ``pre(chunk) -> tuple of ndarray``: the extra inputs of a `teleop_analysis.engines.Chunk` whose second
+            input is the gains (``n_p x n``), computed where the chunk runs; picklable. None here.
         """
-        return self.horizon_function(stride), lambda P: []
+        return self.horizon_function(stride), None

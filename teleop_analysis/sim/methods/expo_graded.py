@@ -55,7 +55,7 @@ from ._phi import nodes, numeric_weights, weights_function
 from .base import Method, Plan, check_memory
 from .uniform import jit_options
 
-__all__ = ["ExpoGraded", "GradedPlan", "graded_steps", "envelope_pairs", "GRADE_SAFETY"]
+__all__ = ["ExpoGraded", "GradedPlan", "WeightTables", "graded_steps", "envelope_pairs", "GRADE_SAFETY"]
 
 GRADE_SAFETY = 4.0  # the mesh function's factor c (see `graded_steps`): 1 equidistributes the error bound
 _SPARSE_STATES = 40  # from this many states on, the step is built as casadi MX matrix operations, not SX scalars
@@ -545,7 +545,7 @@ class GradedPlan(Plan):
                            names, ["states", "final"])
 
     def sweep_function(self, stride: int = 1):
-        """``(horizon_function(stride, weights_input=True), sweep_inputs)``: the weights come in, as float64 tables.
+        """``(horizon_function(stride, weights_input=True), WeightTables)``: the weights come in as float64 tables.
 
         Parameters
         ----------
@@ -555,31 +555,59 @@ class GradedPlan(Plan):
         Returns
         -------
         run : casadi.Function
-        inputs : callable
+        pre : WeightTables
         """
-        return self.horizon_function(stride, weights_input=True), self.sweep_inputs
+        return self.horizon_function(stride, weights_input=True), WeightTables(self.rates, tuple(self.lengths),
+                                                                                self.degree)
 
-    def sweep_inputs(self, P: np.ndarray) -> list[np.ndarray]:
-        """The extra inputs of ``horizon_function(weights_input=True)`` for the gains of every row of `P`.
+
+@dataclass
+class WeightTables:
+    """The weight tables of a chunk of gains, computed where the chunk runs (picklable: the rates as casadi text).
+
+    Parameters
+    ----------
+    rates : casadi.Function
+        ``rates(p) -> a``, the distinct node rates of a `GradedPlan`.
+    lengths : tuple of float
+        Its distinct step lengths, s.
+    degree : int
+        The Lagrange degree.
+    """
+
+    rates: ca.Function
+    lengths: tuple
+    degree: int
+
+    def __getstate__(self) -> dict:
+        """Pickle the rates as casadi's serialised text."""
+        return {"rates": self.rates.serialize(), "lengths": self.lengths, "degree": self.degree}
+
+    def __setstate__(self, state) -> None:
+        self.rates = ca.Function.deserialize(state["rates"])
+        self.lengths, self.degree = state["lengths"], state["degree"]
+
+    def __call__(self, chunk) -> tuple:
+        """``(table,)`` for ``chunk.inputs[1]`` (the gains, ``n_p x n``): ``(q (q + 2), n n_k n_a)``, points side by side.
 
         Parameters
         ----------
-        P : ndarray, shape (n_points, n_p)
-            Gains per run (1/s).
+        chunk : teleop_analysis.engines.Chunk
+            Its second input holds one point's gains per column (1/s).
 
         Returns
         -------
-        list of ndarray
-            One array, the `rate_weights` tables side by side: ``(q (q + 2), n_points n_k n_a)``.
+        tuple of ndarray
 
         Notes
         -----
-        For sweeps of eqs. (25)-(27) of Palafox & Spong: each distinct ``a k`` over all rows is evaluated once.
+        The weights of the graded exponential steps for eqs. (25)-(27) of Palafox & Spong, each distinct ``a k``
+        of the chunk evaluated once (`teleop_analysis.sim.methods._phi.numeric_weights`).
         """
-        P = np.atleast_2d(np.asarray(P, dtype=float))
-        a = np.asarray(self.rates.map(P.shape[0])(P.T))  # (n_a, n_points)
+        P = np.asarray(chunk.inputs[1], dtype=float)
+        a = np.asarray(self.rates.map(P.shape[1])(P))  # (n_a, n)
         z = np.concatenate([a * k for k in self.lengths]).T.ravel()  # per point: s n_a + u
-        return [numeric_weights(z, self.degree).T]
+        return (numeric_weights(z, self.degree).T,)
 
 
 def build_graded(model, settings, h: float, f: ca.Function, groups: list, post: ca.Function, post_numpy, info: dict,

@@ -1,0 +1,366 @@
+"""What a sweep measures of each run: named metrics, one class each, registered in `METRICS`.
+
+=============================  ======  ==========================================================================
+name                           unit    what
+=============================  ======  ==========================================================================
+``spectral-abscissa``          1/s     the rightmost characteristic root's real part of one coordinate of the
+                                       linear network (25)-(27) on the run's graph (gains and delays): negative
+                                       exactly when the network is asymptotically stable (no simulation)
+``final-sync-error``           m       ``sqrt(sum over links k-j of |q_k - q_j|^2)`` at the run's last grid point:
+                                       zero once every linked pair's outputs agree (Prop. 4.3)
+``max-formation-error``        m       the largest robot error ``|q_i^d(t) - q_i(t)|`` over the run and the
+                                       robots: eq. (31), ``q_i^d = q_f(t - T_if)``, plus the robot's place
+                                       (15)-(16) at the formation's delayed heading on the unicycle level
+``closest-obstacle-approach``  m       the least distance (18) from the formation's or a robot's controlled point
+                                       to an obstacle over the run
+``min-robot-separation``       m       the least distance between two robots' controlled points over the run
+=============================  ======  ==========================================================================
+
+A metric reads a run's `Trajectory` (the outputs of every node at the run's grid points, in real time) and a
+`MetricContext` (the network's structure: links, robots, delays in grid columns, obstacles); both are plain data,
+so the metrics run where a sweep's chunk ran (a Dask worker). Over "the run" means at every coarse grid point
+from ``t = 0`` to the last one, the first at or after the horizon (including the initial transient).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import ClassVar
+
+import numpy as np
+
+__all__ = ["METRICS", "Metric", "MetricContext", "Trajectory", "metric_names", "resolve_metric",
+           "SpectralAbscissa", "FinalSyncError", "MaxFormationError", "ClosestObstacleApproach", "MinRobotSeparation"]
+
+
+@dataclass(frozen=True)
+class MetricContext:
+    """The structure of a network the metrics need (the same for every point of a sweep group).
+
+    Attributes
+    ----------
+    names, kinds : tuple of str
+        Node names and kinds, in graph order.
+    links : tuple of (int, int)
+        Each edge's two node indices.
+    level : str
+        ``"linear"`` or ``"unicycle"``.
+    robot_delay_columns : tuple of int
+        Per robot (in `robots` order), the delay with which it receives the formation, in grid columns.
+    shape : tuple of (float, float)
+        Per robot, its place ``(l_i, phi(0)_i)`` in the formation (15)-(16) (used on the unicycle level).
+    obstacles : tuple
+        The `teleop_analysis.scenario.obstacles.Obstacle` s (signals of real time).
+    """
+
+    names: tuple
+    kinds: tuple
+    links: tuple
+    level: str
+    robot_delay_columns: tuple = ()
+    shape: tuple = ()
+    obstacles: tuple = ()
+
+    @property
+    def robots(self) -> list[int]:
+        """Indices of the robots."""
+        return [i for i, k in enumerate(self.kinds) if k == "robot"]
+
+    @property
+    def formation(self) -> int | None:
+        """Index of the (first) formation node, or None."""
+        return next((i for i, k in enumerate(self.kinds) if k == "formation"), None)
+
+
+@dataclass
+class Trajectory:
+    """One run, as the metrics read it.
+
+    Attributes
+    ----------
+    times : ndarray, shape (n_t,)
+        Real times of the grid points, s, from 0 to the last one (the first at or after the horizon).
+    outputs : ndarray, shape (n_nodes, 2, n_t)
+        Every node's output ``q_k`` (its controlled point), m.
+    heading : ndarray, shape (n_t,), optional
+        The formation's heading (rad), on the unicycle level.
+    graph : teleop_analysis.scenario.graph.Graph, optional
+        The run's graph (gains 1/s, delays s), for the metrics of the linear network's roots.
+    """
+
+    times: np.ndarray
+    outputs: np.ndarray | None = None
+    heading: np.ndarray | None = None
+    graph: object = None
+
+
+class Metric:
+    """Base of every metric (class attributes declare it; `value` computes it).
+
+    Class attributes
+    ----------------
+    name : str
+        The registry name (``--metric NAME``).
+    unit : str
+        Its unit.
+    summary : str
+        One line for ``--help`` and the results' attributes.
+    simulates : bool
+        Whether it needs a simulated run (else only the graph).
+    """
+
+    name: ClassVar[str] = ""
+    unit: ClassVar[str] = ""
+    summary: ClassVar[str] = ""
+    simulates: ClassVar[bool] = True
+
+    def check(self, context: MetricContext) -> None:
+        """Refuse a network this metric does not apply to (the message names the metric and the rule).
+
+        Parameters
+        ----------
+        context : MetricContext
+            The network's structure.
+        """
+
+    def value(self, context: MetricContext, run: Trajectory) -> float:
+        """The metric of one run.
+
+        Parameters
+        ----------
+        context : MetricContext
+            The network's structure.
+        run : Trajectory
+            The run.
+
+        Returns
+        -------
+        float
+        """
+        raise NotImplementedError
+
+
+class SpectralAbscissa(Metric):
+    """``max Re lambda`` of one coordinate of (25)-(27) on the run's graph (`teleop_analysis.spectrum`)."""
+
+    name: ClassVar[str] = "spectral-abscissa"
+    unit: ClassVar[str] = "1/s"
+    summary: ClassVar[str] = ("rightmost characteristic root's real part of the linear network (25)-(27) on the "
+                              "run's gains and delays (negative: asymptotically stable); no simulation")
+    simulates: ClassVar[bool] = False
+
+    def value(self, context, run):
+        """The spectral abscissa (1/s) of eqs. (25)-(27) of Palafox & Spong on ``run.graph``, Newton-refined.
+
+        Parameters
+        ----------
+        context : MetricContext
+            Unused (the graph carries everything).
+        run : Trajectory
+            Its ``graph``.
+
+        Returns
+        -------
+        float
+        """
+        from ..spectrum import spectral_abscissa
+
+        return float(spectral_abscissa(run.graph))
+
+
+class FinalSyncError(Metric):
+    """``sqrt(sum over links |q_k - q_j|^2)`` at the last grid point (m)."""
+
+    name: ClassVar[str] = "final-sync-error"
+    unit: ClassVar[str] = "m"
+    summary: ClassVar[str] = "sqrt of the sum over links of |q_k - q_j|^2 at the last grid point (Prop. 4.3)"
+
+    def check(self, context):
+        """Needs at least one link."""
+        if not context.links:
+            raise ValueError(f"metric {self.name}: the network has no links, so there is no synchronisation")
+
+    def value(self, context, run):
+        """The synchronisation error of Prop. 4.3 of Palafox & Spong at the run's end, m.
+
+        Parameters
+        ----------
+        context : MetricContext
+            The links.
+        run : Trajectory
+            The outputs.
+
+        Returns
+        -------
+        float
+        """
+        q = run.outputs[:, :, -1]
+        return float(math.sqrt(sum(float(np.sum((q[a] - q[b]) ** 2)) for a, b in context.links)))
+
+
+class MaxFormationError(Metric):
+    """The largest robot error from its place in the formation over the run (eq. (31)), m."""
+
+    name: ClassVar[str] = "max-formation-error"
+    unit: ClassVar[str] = "m"
+    summary: ClassVar[str] = ("largest |q_i^d(t) - q_i(t)| over the run and the robots, eq. (31) with the formation "
+                              "delayed by T_if (and the robot's place (15)-(16) on the unicycle level)")
+
+    def check(self, context):
+        """Needs a formation and a robot."""
+        if context.formation is None or not context.robots:
+            raise ValueError(f"metric {self.name}: needs a formation node and at least one robot")
+
+    def value(self, context, run):
+        """The largest error of eq. (31) of Palafox & Spong (with the offsets (15)-(16) on the unicycle level), m.
+
+        Parameters
+        ----------
+        context : MetricContext
+            Robots, their delays in columns, their places.
+        run : Trajectory
+            The outputs (and the formation's heading).
+
+        Returns
+        -------
+        float
+        """
+        f = context.formation
+        worst = 0.0
+        for k, (i, m) in enumerate(zip(context.robots, context.robot_delay_columns)):
+            target = _delayed(run.outputs[f], m)
+            if context.level == "unicycle" and run.heading is not None:
+                l_i, phi0 = context.shape[k]
+                heading = _delayed(run.heading[None, :], m)[0]
+                target = np.asarray(_setpoint()(target[0], target[1], heading, l_i, phi0), dtype=float)[:, 0, :]
+            worst = max(worst, float(np.max(np.hypot(*(target - run.outputs[i])))))
+        return worst
+
+
+class ClosestObstacleApproach(Metric):
+    """The least distance (18) from the formation or a robot to an obstacle over the run, m."""
+
+    name: ClassVar[str] = "closest-obstacle-approach"
+    unit: ClassVar[str] = "m"
+    summary: ClassVar[str] = "least distance (18) from the formation's or a robot's controlled point to an obstacle"
+
+    def check(self, context):
+        """Needs an obstacle."""
+        if not context.obstacles:
+            raise ValueError(f"metric {self.name}: the scenario has no obstacles")
+
+    def value(self, context, run):
+        """The closest approach of eq. (18) of Palafox & Spong over the run, m.
+
+        Parameters
+        ----------
+        context : MetricContext
+            The obstacles.
+        run : Trajectory
+            The outputs at real times.
+
+        Returns
+        -------
+        float
+        """
+        who = [i for i, k in enumerate(context.kinds) if k in ("formation", "robot")]
+        best = math.inf
+        for ob in context.obstacles:
+            ox, oy = np.broadcast_to(ob.x(run.times), run.times.shape), np.broadcast_to(ob.y(run.times), run.times.shape)
+            for i in who:
+                best = min(best, float(np.min(np.hypot(run.outputs[i, 0] - ox, run.outputs[i, 1] - oy))))
+        return best
+
+
+class MinRobotSeparation(Metric):
+    """The least distance between two robots' controlled points over the run, m."""
+
+    name: ClassVar[str] = "min-robot-separation"
+    unit: ClassVar[str] = "m"
+    summary: ClassVar[str] = "least distance between two robots' controlled points over the run"
+
+    def check(self, context):
+        """Needs two robots."""
+        if len(context.robots) < 2:
+            raise ValueError(f"metric {self.name}: needs at least two robots")
+
+    def value(self, context, run):
+        """The closest approach of two robots (Sec. III-D: the potential keeps them apart), m.
+
+        Parameters
+        ----------
+        context : MetricContext
+            The robots.
+        run : Trajectory
+            The outputs.
+
+        Returns
+        -------
+        float
+        """
+        r = context.robots
+        return float(min(np.min(np.hypot(*(run.outputs[a] - run.outputs[b])))
+                         for n, a in enumerate(r) for b in r[n + 1:]))
+
+
+METRICS: dict[str, type[Metric]] = {cls.name: cls for cls in (SpectralAbscissa, FinalSyncError, MaxFormationError,
+                                                                ClosestObstacleApproach, MinRobotSeparation)}
+"""Every metric by name."""
+
+
+def metric_names() -> tuple[str, ...]:
+    """The names ``--metric`` accepts.
+
+    Returns
+    -------
+    tuple of str
+        The metrics of runs of eqs. (25)-(27) of Palafox & Spong (and of the unicycle network).
+    """
+    return tuple(METRICS)
+
+
+def resolve_metric(name) -> Metric:
+    """The metric called `name`.
+
+    Parameters
+    ----------
+    name : str
+        One of `metric_names`.
+
+    Returns
+    -------
+    Metric
+
+    Raises
+    ------
+    ValueError
+        If the name is unknown (the known ones are listed).
+
+    Notes
+    -----
+    The metrics of runs of eqs. (25)-(27) of Palafox & Spong (module docstring).
+    """
+    if not isinstance(name, str) or name not in METRICS:
+        raise ValueError(f"metric must be one of {metric_names()}, not {name!r}")
+    return METRICS[name]()
+
+
+def _delayed(values: np.ndarray, m: int) -> np.ndarray:
+    """``values[:, t - m]`` with the constant history (the first column) before the start."""
+    if m <= 0:
+        return values
+    n = values.shape[1]
+    idx = np.maximum(np.arange(n) - m, 0)
+    return values[:, idx]
+
+
+@lru_cache(maxsize=1)
+def _setpoint():
+    """Robot i's set point (15)-(16) as a vectorised numpy function, generated from the sympy formation model."""
+    from ..codegen import numpy_function
+    from ..model.formation import formation_model
+    from ..model.symbols import l_i, phi0_i, phi_f, x_fd, y_fd
+
+    return numpy_function([x_fd, y_fd, phi_f, l_i, phi0_i], formation_model().setpoint)

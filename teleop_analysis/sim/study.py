@@ -1,0 +1,846 @@
+"""Studies: a scenario swept over a grid of its own keys, each run measured by named metrics, as a labelled Dataset.
+
+`plan_study` reads a scenario (default the paper's Section V), a grid (``KEY=START:STOP:NUM`` per axis, any key
+``--set`` accepts) and metric names (`teleop_analysis.sim.metrics`), and checks everything before any run: an empty
+axis, an unknown key, a value the scenario rejects and a metric the network does not have all fail here, naming the
+key. `run_study` runs the points on an engine (`teleop_analysis.engines`) and returns an `xarray.Dataset`: one
+coordinate per axis (named by its key), one variable per metric (with its unit), the time of each run's last grid
+point, the scenario text and the versions as attributes. With ``out`` it writes netCDF atomically, and keeps every
+finished chunk in ``OUT.partial/`` on the way, so an interrupted study resumes from what was written.
+
+How the points become runs. Every point is the scenario with its overrides; points that differ only in gains and
+initial states share one built plan (gains and initial states are run-time inputs of every batchable method).
+Delays fix the grid, so points with other delays need another plan, except where the exact time scaling holds: if
+every delay of a point is ``alpha`` times a reference's, the right-hand side is homogeneous of degree one in the
+gains (checked numerically on the generated function) and the exogenous input is constant, then
+``x(t) = y(t / alpha)`` with ``y`` the run at the reference delays and gains ``alpha K``. Those points share one
+plan, in bands of ``alpha_max / alpha_min <= 1.25`` by delay: the reference is the band's longest delays, on the
+scenario's step (or the largest step below it that divides them), so every point's real step ``alpha h`` is at
+most the scenario's and at least 0.8 of it; each band runs to its longest scaled horizon, ``t_end / alpha_min``.
+Otherwise one plan per distinct set of delays, each on the scenario's step (which must divide its delays).
+
+Building every point's network from the scenario would cost ~1 ms per point, so the grid is composed instead: each
+axis's values are applied alone (one network per value), and where the axes change disjoint gains, initial states
+and delays (checked), a point's numbers are the base's with each axis's entries replaced; the composition is
+checked against fully built networks at a few points (the corners and seeded random ones), and abandoned for the
+full build if any differs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from ..scenario.errors import ScenarioError
+from ..scenario.graph import Edge, Graph
+from ..scenario.loader import DEFAULT_SCENARIO, apply_overrides, network_from_dict, parse_overrides, read_scenario_text
+from ..scenario.network import Network
+from .grid import choose_step, divides
+from .inputs import network_state
+from .metrics import MetricContext, Trajectory, resolve_metric
+from .settings import Settings
+
+__all__ = ["GridAxis", "parse_grid", "StudyPlan", "plan_study", "run_study", "write_dataset", "BAND_RATIO"]
+
+BAND_RATIO = 1.25
+"""Largest ``alpha_max / alpha_min`` of one band of time-scaled points (each band runs to ``t_end / alpha_min``)."""
+
+_CHECKED_POINTS = 6  # full builds that check a composed grid (the corners first, then seeded random points)
+_CHUNK_BYTES = 64 * 2**20  # outputs of one chunk kept under this size
+
+
+@dataclass(frozen=True)
+class GridAxis:
+    """One axis of a study's grid: a scenario key and its values.
+
+    Attributes
+    ----------
+    key : str
+        A dotted scenario key, as ``--set`` takes it (``defaults.gain``, ``nodes.r1.x``, ``edges.f-r2.delay``).
+    values : tuple of float
+        Its values, in order (``NUM`` of them, evenly spaced from ``START`` to ``STOP``).
+    """
+
+    key: str
+    values: tuple
+
+    @classmethod
+    def parse(cls, text: str) -> "GridAxis":
+        """An axis from ``KEY=START:STOP:NUM`` (``NUM`` evenly spaced values, both ends included).
+
+        Parameters
+        ----------
+        text : str
+            E.g. ``defaults.gain=1:20:96``.
+
+        Returns
+        -------
+        GridAxis
+
+        Raises
+        ------
+        ValueError
+            If the text is not ``KEY=START:STOP:NUM``, a number is not finite, or ``NUM`` is not a whole number
+            >= 1 (an empty axis), or ``NUM = 1`` with ``START != STOP``.
+        """
+        key, sep, spec = text.partition("=")
+        key = key.strip()
+        parts = spec.split(":")
+        if not sep or not key or len(parts) != 3:
+            raise ValueError(f"--grid {text!r}: expected KEY=START:STOP:NUM, e.g. defaults.gain=1:20:96")
+        try:
+            start, stop = float(parts[0]), float(parts[1])
+        except ValueError:
+            raise ValueError(f"--grid {text!r}: START and STOP must be numbers") from None
+        try:
+            num = int(parts[2])
+        except ValueError:
+            raise ValueError(f"--grid {text!r}: NUM must be a whole number of values, got {parts[2]!r}") from None
+        if not (math.isfinite(start) and math.isfinite(stop)):
+            raise ValueError(f"--grid {text!r}: START and STOP must be finite")
+        if num < 1:
+            raise ValueError(f"--grid {key}: the axis is empty (NUM = {num}); give NUM >= 1")
+        if num == 1 and start != stop:
+            raise ValueError(f"--grid {key}: NUM = 1 takes one value, so START must equal STOP")
+        return cls(key, tuple(float(v) for v in np.linspace(start, stop, num)))
+
+    @property
+    def spec(self) -> str:
+        """The axis as ``KEY=START:STOP:NUM``."""
+        return f"{self.key}={self.values[0]:g}:{self.values[-1]:g}:{len(self.values)}"
+
+
+def parse_grid(items: Sequence[str]) -> list[GridAxis]:
+    """Axes from ``KEY=START:STOP:NUM`` strings (`GridAxis.parse`), each key at most once.
+
+    Parameters
+    ----------
+    items : sequence of str
+        The ``--grid`` values.
+
+    Returns
+    -------
+    list of GridAxis
+
+    Raises
+    ------
+    ValueError
+        If there is no axis, an axis is malformed or empty, or a key repeats.
+
+    Notes
+    -----
+    The grid of a study of eqs. (25)-(27) of Palafox & Spong (or its unicycle network) over scenario keys.
+    """
+    if not items:
+        raise ValueError("--grid: give at least one axis KEY=START:STOP:NUM")
+    axes = [GridAxis.parse(t) for t in items]
+    keys = [a.key for a in axes]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise ValueError(f"--grid: key(s) {twice} given twice")
+    return axes
+
+
+@dataclass
+class _Group:
+    """Points that share one plan: a reference network, its settings, and each point's time scale."""
+
+    network: Network
+    settings: Settings
+    points: np.ndarray  # indices into the study's points
+    alpha: np.ndarray  # time scale per point (1 without time scaling)
+    scaled: bool
+
+
+@dataclass
+class StudyPlan:
+    """A checked study: every point's numbers and the groups they run in (made by `plan_study`).
+
+    Attributes
+    ----------
+    text : str
+        The scenario's TOML text.
+    overrides : tuple of str
+        The ``--set`` overrides applied to every point.
+    axes : tuple of GridAxis
+    metrics : tuple of str
+    settings : Settings
+        The base point's settings (the scenario's ``[simulation]`` table).
+    gains, delays : ndarray, shape (n_points, n)
+        Every point's gains and delays, per direction of every edge (graph order) then the anchors.
+    states : ndarray, shape (n_points, n_x)
+        Every point's initial state at the settings' level.
+    groups : list
+        The points grouped by plan (see the module docstring).
+    chunk : int
+        Points per chunk (fixed by the study, so a resumed study has the same chunks).
+    info : dict
+        How the grid was composed and grouped, for the results' attributes.
+    """
+
+    text: str
+    overrides: tuple
+    axes: tuple
+    metrics: tuple
+    settings: Settings
+    base: Network
+    gains: np.ndarray
+    delays: np.ndarray
+    states: np.ndarray
+    groups: list
+    chunk: int
+    info: dict = field(default_factory=dict)
+
+    @property
+    def shape(self) -> tuple:
+        """The grid's shape, one length per axis."""
+        return tuple(len(a.values) for a in self.axes)
+
+    @property
+    def n_points(self) -> int:
+        """Points of the grid."""
+        return int(np.prod(self.shape))
+
+    def fingerprint(self) -> str:
+        """A hash of everything that makes the numbers (scenario, overrides, grid, metrics, chunking, version)."""
+        from .. import __version__
+
+        blob = json.dumps({"scenario": self.text, "overrides": list(self.overrides),
+                           "axes": [[a.key, list(a.values)] for a in self.axes], "metrics": list(self.metrics),
+                           "chunk": self.chunk, "version": __version__}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+    def labels(self, point: int) -> str:
+        """``key=value, ...`` of one point, for messages."""
+        idx = np.unravel_index(point, self.shape)
+        return ", ".join(f"{a.key}={a.values[i]:g}" for a, i in zip(self.axes, idx))
+
+
+def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: Sequence[str],
+               overrides: Sequence[str] = (), chunk: int | None = None) -> StudyPlan:
+    """Check a study and work out its runs, before running anything.
+
+    Parameters
+    ----------
+    scenario : str or Path, optional
+        A TOML scenario; default the paper's Section V (`teleop_analysis.scenario.DEFAULT_SCENARIO`).
+    axes : sequence of GridAxis
+        The grid (`parse_grid`).
+    metrics : sequence of str
+        Metric names (`teleop_analysis.sim.metrics.metric_names`), each at most once.
+    overrides : sequence of str
+        ``key=value`` overrides applied to every point (``--set``); a key may not also be an axis.
+    chunk : int, optional
+        Points per chunk (one task of the engine); default from the number of points and the outputs' size.
+
+    Returns
+    -------
+    StudyPlan
+
+    Raises
+    ------
+    ValueError
+        Naming the axis, key, value or metric that breaks a rule (an unknown key, a value the scenario refuses,
+        a metric the network lacks, a method that cannot sweep), before any run.
+
+    Notes
+    -----
+    The runs are the method of steps for eqs. (25)-(27) of Palafox & Spong (or its unicycle network).
+    """
+    axes = tuple(axes)
+    if not axes:
+        raise ValueError("--grid: give at least one axis KEY=START:STOP:NUM")
+    metrics = tuple(metrics)
+    if not metrics:
+        raise ValueError("--metric: give at least one metric")
+    twice = sorted({m for m in metrics if metrics.count(m) > 1})
+    if twice:
+        raise ValueError(f"--metric: {twice} given twice")
+    for m in metrics:
+        resolve_metric(m)
+    path = DEFAULT_SCENARIO if scenario is None else Path(scenario)
+    text = read_scenario_text(path)
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML: {exc}") from None
+    given = parse_overrides(overrides)
+    clash = sorted({k for k, _ in given} & {a.key for a in axes})
+    if clash:
+        raise ValueError(f"--set and --grid both give {clash}: keep one")
+    base_raw = apply_overrides(raw, given)
+
+    def build(pairs):
+        return network_from_dict(apply_overrides(base_raw, pairs), source=text, overrides=tuple(overrides))
+
+    try:
+        base = build([])
+    except ScenarioError as exc:
+        raise ValueError(f"scenario: {exc}") from None
+    settings = _settings(base, "the scenario")
+    probes = []  # per axis, per value: the network with that value alone
+    for a in axes:
+        row = []
+        for v in a.values:
+            try:
+                net = build([(a.key, v)])
+            except ScenarioError as exc:
+                raise ValueError(f"--grid {a.key}={v:g}: {exc}") from None
+            row.append((net, _settings(net, f"--grid {a.key}={v:g}")))
+        probes.append(row)
+    level = settings.level
+    sig0 = _signature(base, settings)
+    if any(_signature(n, s)[0] != sig0[0] for row in probes for n, s in row if s.level != level):
+        raise ValueError("--grid: an axis changes simulation.level; sweep one level at a time")
+    shape = tuple(len(a.values) for a in axes)
+    n_points = int(np.prod(shape))
+    composed = _compose(axes, probes, base, settings, build, shape)
+    if composed is None:
+        composed = _build_all(axes, build, shape)
+        how = "every point's network built from the scenario"
+    else:
+        how = "axes composed (disjoint gains, states and delays), checked on built networks at a few points"
+    structures, gains, delays, states, nets = composed
+    groups = _group(structures, gains, delays, states, nets, metrics)
+    for g in groups:
+        _check_group(g, metrics)
+    size = chunk or _chunk_size(n_points, groups)
+    if not (isinstance(size, int) and size >= 1):
+        raise ValueError(f"chunk must be an integer >= 1, got {chunk!r}")
+    info = {"grid": how, "plans": len(groups), "time_scaled_plans": sum(g.scaled for g in groups),
+            "points": n_points}
+    return StudyPlan(text, tuple(overrides), axes, metrics, settings, base, gains, delays, states, groups, size, info)
+
+
+def run_study(plan: StudyPlan, engine=None, out: str | Path | None = None, progress: bool = False,
+              resume: bool = True):
+    """Run every point of `plan` on `engine` and return the labelled results (and write them to `out`).
+
+    Parameters
+    ----------
+    plan : StudyPlan
+        From `plan_study`.
+    engine : str or teleop_analysis.engines.Engine, optional
+        Where chunks run (default the in-process map, ``"local"``).
+    out : str or Path, optional
+        A netCDF file to write (atomically); finished chunks are kept in ``OUT.partial/`` until it is written.
+    progress : bool
+        Show a progress bar over the chunks.
+    resume : bool
+        Read the chunks a previous, interrupted run of the same study left in ``OUT.partial/`` (else start over).
+
+    Returns
+    -------
+    xarray.Dataset
+        One coordinate per axis, one variable per metric (``units``, ``long_name``), ``final_time`` (s), and the
+        attributes ``scenario``, ``overrides``, ``grid``, ``method``, ``level``, ``versions``.
+
+    Raises
+    ------
+    ValueError
+        If ``OUT.partial/`` holds another study's chunks, or a run diverges (the message names the point).
+
+    Notes
+    -----
+    Runs the method of steps for eqs. (25)-(27) of Palafox & Spong (or its unicycle network) at every point.
+    """
+    from ..engines import resolve_engine
+
+    eng = resolve_engine(engine)
+    n_metrics = len(plan.metrics)
+    values = np.full((plan.n_points, n_metrics), np.nan)
+    final = np.full(plan.n_points, np.nan)
+    store = _Checkpoint(Path(out), plan) if out is not None else None
+    done = store.load(resume) if store is not None else {}
+    work, chunk_points = [], {}
+    index = 0
+    for g in plan.groups:
+        chunks = []
+        for s in range(0, len(g.points), plan.chunk):
+            pts = g.points[s:s + plan.chunk]
+            chunk_points[index] = pts
+            if index not in done:
+                chunks.append(index)
+            index += 1
+        if chunks:
+            job, make = _job(plan, g)
+            work.append((job, [make(i, chunk_points[i]) for i in chunks]))
+    for i, (v, f) in done.items():
+        values[chunk_points[i]], final[chunk_points[i]] = v, f
+    todo = sum(len(c) for _, c in work)
+    results = eng.run_many(work) if todo else iter(())
+    if progress and todo:
+        from tqdm import tqdm
+        results = tqdm(results, total=todo, initial=0, desc="sweep", unit="chunk")
+    for i, (v, f) in results:
+        pts = chunk_points[i]
+        values[pts], final[pts] = v, f
+        if store is not None:
+            store.save(i, v, f)
+    ds = _dataset(plan, values, final, eng)
+    if out is not None:
+        write_dataset(ds, out)
+        store.remove()
+    return ds
+
+
+def write_dataset(ds, path: str | Path) -> Path:
+    """Write `ds` to netCDF at `path` atomically (a temporary file in the same folder, then ``os.replace``).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The results.
+    path : str or Path
+        The ``.nc`` file.
+
+    Returns
+    -------
+    Path
+
+    Notes
+    -----
+    Results of sweeps of eqs. (25)-(27) of Palafox & Spong; ``xarray.open_dataset(path)`` reads them back.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+# --- planning ------------------------------------------------------------------------------------------------------
+
+
+def _settings(net: Network, where: str) -> Settings:
+    try:
+        s = Settings.from_mapping(net.simulation)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
+    return s
+
+
+def _directions(graph: Graph):
+    """Every direction of every edge, in graph order: ``(k, j)`` with ``k`` receiving ``j``'s output."""
+    return [(k, j) for k in graph.names for j, _, _ in graph.neighbours(k)]
+
+
+def _signature(net: Network, settings: Settings):
+    """``(structure, gains, delays, state)`` of a network: what shares a plan, and the numbers a point changes."""
+    g = net.graph
+    gains = [gain for k in g.names for _, gain, _ in g.neighbours(k)] + [float(v) for v in g.anchors.values()]
+    delays = [delay for k in g.names for _, _, delay in g.neighbours(k)]
+    positive = [d for d in delays if d > 0]
+    pattern = tuple(round(d / positive[0], 12) for d in delays) if positive else tuple(delays)
+    edges = tuple(Edge(e.a, e.b, 1.0, 0.0, 1.0, 0.0) for e in g.edges)
+    anchors = {k: (1.0 if v > 0 else 0.0) for k, v in g.anchors.items()}
+    linear = settings.level == "linear"
+    nodes = tuple(dataclasses.replace(n, x=0.0, y=0.0, phi=0.0, **({"d": 1.0, "l": 0.0, "phi0": 0.0} if linear else {}))
+                  for n in net.nodes)
+    neutral = dataclasses.replace(net, graph=Graph(g.nodes, edges, anchors), nodes=nodes, source="", overrides=(),
+                                  notes={}, simulation={})
+    key = (neutral, pattern, json.dumps(settings.as_dict(), sort_keys=True, default=str))
+    return key, np.array(gains, float), np.array(delays, float), network_state(net, settings.level)
+
+
+def _compose(axes, probes, base, settings, build, shape):
+    """The points' numbers from one network per axis value (module docstring), or None where that is not exact."""
+    key0, p0, d0, x0 = _signature(base, settings)
+    changed = []
+    for row in probes:
+        sigs = [_signature(n, s) for n, s in row]
+        if any(s[0] != key0 or s[1].shape != p0.shape or s[3].shape != x0.shape for s in sigs):
+            return None  # an axis changes the structure: build every point
+        changed.append((sigs, [np.flatnonzero(np.any([s[k] != base_v for s in sigs], axis=0))
+                               for k, base_v in ((1, p0), (2, d0), (3, x0))]))
+    for k in range(3):
+        seen = np.zeros((p0, d0, x0)[k].shape, dtype=int)
+        for _, sets in changed:
+            seen[sets[k]] += 1
+        if np.any(seen > 1):
+            return None  # two axes change the same entry: their combination is not a replacement
+    n = int(np.prod(shape))
+    gains, delays, states = np.tile(p0, (n, 1)), np.tile(d0, (n, 1)), np.tile(x0, (n, 1))
+    grid = np.indices(shape).reshape(len(shape), -1)
+    for axis, (sigs, sets) in enumerate(changed):
+        pick = grid[axis]
+        for arr, k in ((gains, 1), (delays, 2), (states, 3)):
+            cols = sets[k - 1]
+            if cols.size:
+                table = np.array([s[k][cols] for s in sigs])
+                arr[:, cols] = table[pick]
+    # Check the composition against networks built in full at the corners and a few seeded random points.
+    rng = np.random.default_rng(0)
+    corners = [int(np.ravel_multi_index(c, shape)) for c in itertools.product(*[(0, m - 1) for m in shape])]
+    check = list(dict.fromkeys(corners[:_CHECKED_POINTS] + [int(i) for i in rng.integers(0, n, _CHECKED_POINTS)]))
+    for i in check:
+        idx = np.unravel_index(i, shape)
+        try:
+            net = build([(a.key, a.values[j]) for a, j in zip(axes, idx)])
+        except ScenarioError as exc:
+            labels = ", ".join(f"{a.key}={a.values[j]:g}" for a, j in zip(axes, idx))
+            raise ValueError(f"--grid point {labels}: {exc}") from None
+        key, p, d, x = _signature(net, _settings(net, "--grid"))
+        if key != key0 or not (np.array_equal(p, gains[i]) and np.array_equal(d, delays[i])
+                               and np.array_equal(x, states[i])):
+            return None
+    return [0] * n, gains, delays, states, {0: base}
+
+
+def _build_all(axes, build, shape):
+    """Every point's network built in full (when the axes do not compose)."""
+    n = int(np.prod(shape))
+    keys, nets, structures, rows = {}, {}, [], []
+    for i in range(n):
+        idx = np.unravel_index(i, shape)
+        pairs = [(a.key, a.values[j]) for a, j in zip(axes, idx)]
+        try:
+            net = build(pairs)
+        except ScenarioError as exc:
+            raise ValueError(f"--grid point {', '.join(f'{k}={v:g}' for k, v in pairs)}: {exc}") from None
+        key, p, d, x = _signature(net, _settings(net, "--grid"))
+        if key not in keys:
+            keys[key] = len(keys)
+            nets[keys[key]] = net
+        structures.append(keys[key])
+        rows.append((p, d, x))
+    lengths = {(r[0].size, r[1].size, r[2].size) for r in rows}
+    if len(lengths) > 1:
+        raise ValueError("--grid: the axes change the network's size (nodes or edges); sweep one network at a time")
+    return structures, *(np.array([r[k] for r in rows]) for k in range(3)), nets
+
+
+def _group(structures, gains, delays, states, nets, metrics):
+    """Points by plan: per structure, time-scaled bands where the scaling is exact, else one plan per delay set."""
+    structures = np.asarray(structures)
+    simulated = any(resolve_metric(m).simulates for m in metrics)
+    groups = []
+    for s in sorted(set(structures.tolist())):
+        net = nets[s]
+        settings = Settings.from_mapping(net.simulation)
+        members = np.flatnonzero(structures == s)
+        first = np.flatnonzero(delays[members[0]] > 0)
+        scalable = simulated and first.size > 0 and _time_scalable(net, settings)
+        if not simulated:  # graph metrics only: no plan, one group
+            groups.append(_Group(net, settings, members, np.ones(members.size), False))
+            continue
+        if scalable:
+            T = delays[members, first[0]]
+            order = np.argsort(T, kind="stable")
+            start = 0
+            while start < order.size:
+                stop = start
+                while stop + 1 < order.size and T[order[stop + 1]] <= T[order[start]] * BAND_RATIO:
+                    stop += 1
+                band = members[order[start:stop + 1]]
+                top = band[-1]  # the band's longest delays: every point's real step alpha h is at most h
+                ref_net = _with_numbers(net, gains[top], delays[top])
+                alpha = delays[band, first[0]] / delays[top, first[0]]
+                step = settings.step
+                if step is not None and not all(divides(step, d) for d in delays[top] if d > 0):
+                    step = choose_step(delays[top], step)
+                groups.append(_Group(ref_net, settings.replace(horizon=settings.horizon / alpha[0], step=step), band,
+                                     alpha, True))
+                start = stop + 1
+        else:
+            rows = delays[members]
+            uniq, inverse = np.unique(rows, axis=0, return_inverse=True)
+            for u in range(uniq.shape[0]):
+                pts = members[inverse.ravel() == u]
+                ref_net = _with_numbers(net, gains[pts[0]], uniq[u])
+                groups.append(_Group(ref_net, settings, pts, np.ones(pts.size), False))
+    return groups
+
+
+def _with_numbers(net: Network, gains: np.ndarray, delays: np.ndarray) -> Network:
+    """`net` with its edges' gains and delays (and anchors) replaced by the point's (per direction, graph order)."""
+    g = net.graph
+    dirs = _directions(g)
+    by_dir = {d: (float(gains[i]), float(delays[i])) for i, d in enumerate(dirs)}
+    edges = tuple(Edge(e.a, e.b, by_dir[(e.a, e.b)][0], by_dir[(e.a, e.b)][1], by_dir[(e.b, e.a)][0],
+                       by_dir[(e.b, e.a)][1]) for e in g.edges)
+    anchors = {k: float(v) for k, v in zip(g.anchors, gains[len(dirs):])}
+    return dataclasses.replace(net, graph=Graph(g.nodes, edges, anchors))
+
+
+def _time_scalable(net: Network, settings: Settings) -> bool:
+    """Whether x(t) = y(t / alpha) with gains alpha K holds: constant operator input, constant history, and a
+    right-hand side homogeneous of degree one in the gains (checked on the generated function at random points)."""
+    op = net.operator
+    if len(set(op.x)) > 1 or len(set(op.y)) > 1 or not isinstance(net.history, str):
+        return False
+    if net.obstacles and settings.level != "linear" and net.potential.enabled:
+        return False
+    from ..model.dde import network_model
+    from .grid import generate, make_grid
+
+    model = network_model(net, settings.level)
+    grid = make_grid(model, settings.replace(choose_step=True, save_every=1))  # any grid: f is the same rhs
+    f = generate(model, grid).f
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        args = [rng.uniform(-3, 3, f.size1_in(i)) for i in range(f.n_in())]
+        p = np.abs(args[-1]) + 0.5
+        a = 1.7
+        one, scaled = np.asarray(f(*args[:-1], p)).ravel(), np.asarray(f(*args[:-1], a * p)).ravel()
+        if not np.allclose(scaled, a * one, rtol=1e-12, atol=1e-12):
+            return False
+    return True
+
+
+def _check_group(g: _Group, metrics) -> None:
+    """Every metric applies to the group's network, its method can sweep, its step divides its delays."""
+    ctx = _context(g.network, g.settings, None)
+    delays = g.network.graph.delays()
+    step = g.settings.step
+    if step is not None and not g.settings.choose_step and any(not divides(step, T) for T in delays):
+        bad = [T for T in delays if not divides(step, T)]
+        raise ValueError(f"--grid: settings.step = {step} s does not divide the delay(s) {bad} s of some points (the "
+                         "time scaling does not hold here, so each delay runs on the scenario's grid): choose delays "
+                         "on the grid, or --set simulation.choose_step=true")
+    for m in metrics:
+        resolve_metric(m).check(ctx)
+    if any(resolve_metric(m).simulates for m in metrics):
+        from .methods import require
+
+        method = g.settings.method
+        if hasattr(method, "batchable"):
+            require(method, "vary_gains", "to sweep")
+            require(method, "batch", "to sweep")
+        if not isinstance(g.network.history, str):
+            raise ValueError("network.history: sweeps take the history constant at the initial state; this scenario "
+                             "gives a history function")
+
+
+def _chunk_size(n_points: int, groups) -> int:
+    """About 16 chunks per group (at least 1 point, at most 64), fewer if the outputs would exceed 64 MiB."""
+    largest = max(len(g.points) for g in groups)
+    size = max(1, min(64, math.ceil(largest / 16)))
+    g = groups[0]
+    n_t = int(math.ceil(g.settings.horizon / (g.settings.step or 0.01))) + 1
+    rows = 2 * len(g.network.nodes) + 1
+    while size > 1 and size * n_t * rows * 8 > _CHUNK_BYTES:
+        size //= 2
+    return size
+
+
+# --- running -------------------------------------------------------------------------------------------------------
+
+
+def _context(net: Network, settings: Settings, plan) -> MetricContext:
+    g = net.graph
+    names = tuple(g.names)
+    kinds = tuple(n.kind for n in g.nodes)
+    links = tuple((g.index(e.a), g.index(e.b)) for e in g.edges)
+    forms = [n for n, k in zip(names, kinds) if k == "formation"]
+    robots = [n for n, k in zip(names, kinds) if k == "robot"]
+    cols = ()
+    if forms and plan is not None:
+        delay = {(k, j): T for k in names for j, _, T in g.neighbours(k)}
+        cols = tuple(int(round(delay.get((r, forms[0]), 0.0) / plan.h)) for r in robots)
+    shape = tuple((net.node(r).l, net.node(r).phi0) for r in robots)
+    return MetricContext(names, kinds, links, settings.level, cols, shape, tuple(net.obstacles))
+
+
+@dataclass
+class _Post:
+    """What a worker does with a chunk's outputs: every metric of every point (picklable plain data)."""
+
+    metrics: tuple
+    context: MetricContext
+    n_rows: int  # output rows per column: 2 per node (+ the formation's heading on the unicycle level)
+    heading: bool
+    h: float  # the plan's coarse step in its own (reference) time, s
+    n_end: int  # the plan's last coarse point at the group's reference horizon
+    structure: Graph | None
+    horizon: float  # the real horizon, s
+
+    def __call__(self, chunk, outputs):
+        data = chunk.data
+        n = chunk.n
+        vals = np.empty((n, len(self.metrics)))
+        final = np.empty(n)
+        Y = outputs[0] if outputs else None
+        width = (Y.shape[1] // n) if Y is not None else 0
+        for j in range(n):
+            alpha = float(data["alpha"][j])
+            graph = None
+            if self.structure is not None:
+                graph = _graph_of(self.structure, data["gains"][j], data["delays"][j])
+            if Y is not None:
+                n_end = int(math.ceil(self.horizon / (alpha * self.h) - 1e-9))
+                block = Y[:, j * width:j * width + n_end + 1]
+                if not np.all(np.isfinite(block)):
+                    raise ValueError(f"sweep: the run at {data['labels'][j]} diverged (non-finite states)")
+                times = alpha * self.h * np.arange(block.shape[1])
+                outs = block[:2 * len(self.context.names)].reshape(len(self.context.names), 2, -1)
+                run = Trajectory(times, outs, block[-1] if self.heading else None, graph)
+                final[j] = times[-1]
+            else:
+                run = Trajectory(np.array([0.0]), graph=graph)
+                final[j] = np.nan
+            for k, m in enumerate(self.metrics):
+                vals[j, k] = resolve_metric(m).value(self.context, run)
+        return vals, final
+
+
+def _graph_of(structure: Graph, gains, delays) -> Graph:
+    """The graph of one point: the structure's edges with the point's gains and delays (per direction)."""
+    dirs = _directions(structure)
+    by_dir = {d: (float(gains[i]), float(delays[i])) for i, d in enumerate(dirs)}
+    edges = tuple(Edge(e.a, e.b, by_dir[(e.a, e.b)][0], by_dir[(e.a, e.b)][1], by_dir[(e.b, e.a)][0],
+                       by_dir[(e.b, e.a)][1]) for e in structure.edges)
+    return Graph(structure.nodes, edges, {k: float(v) for k, v in zip(structure.anchors, gains[len(dirs):])})
+
+
+def _job(plan: StudyPlan, g: _Group):
+    """The engine's job for group `g`, and a function making its chunks from point indices."""
+    import casadi as ca
+
+    from ..engines import Chunk, Job
+    from ..model.dde import network_model
+    from .build import build_plan
+
+    graph_metric = any(not resolve_metric(m).simulates for m in plan.metrics)
+    simulate = any(resolve_metric(m).simulates for m in plan.metrics)
+    n_dirs = len(_directions(g.network.graph))
+    anchored = np.array([v > 0 for v in g.network.graph.anchors.values()], dtype=bool)
+    mask = np.concatenate([np.ones(n_dirs, dtype=bool), anchored])  # the model's gains: anchors > 0 only
+    structure = g.network.graph if graph_metric else None
+    if not simulate:
+        post = _Post(plan.metrics, _context(g.network, g.settings, None), 0, False, 1.0, 0, structure,
+                     g.settings.horizon)
+        job, P_of = Job(None, post=post, name="graph"), None
+    else:
+        model = network_model(g.network, g.settings.level)
+        sp = build_plan(model, g.settings)
+        P_scaled = (plan.gains[g.points][:, mask]) * g.alpha[:, None]
+        method = sp.method.for_points(sp, P_scaled)
+        if method != sp.method:
+            sp = build_plan(model, g.settings.replace(method=method))
+        run, pre = sp.sweep_function(1)
+        x0 = ca.MX.sym("x0", sp.n_x)
+        p = ca.MX.sym("p", len(model.parameters))
+        extra = [ca.MX.sym(f"e{i}", run.sparsity_in(i)) for i in range(2, run.n_in())]
+        states = run(x0, p, *extra)[0]
+        n_t = states.shape[1]
+        zeros = [ca.DM.zeros(len(idx), n_t) for _, idx in sp.groups]
+        outs = sp.post.map(n_t)(states, *zeros, ca.DM.zeros(len(model.exogenous), n_t), ca.repmat(p, 1, n_t))[0]
+        rows = [outs]
+        forms = g.network.names_of("formation")
+        heading = g.settings.level == "unicycle" and bool(forms) and \
+            f"{forms[0]}.phi" in model.state_labels
+        if heading:
+            rows.append(states[model.state_labels.index(f"{forms[0]}.phi"), :])
+        fun = ca.Function("point", [x0, p, *extra], [ca.vertcat(*rows)])
+        context = _context(g.network, g.settings, sp)
+        post = _Post(plan.metrics, context, outs.shape[0] + heading, heading, sp.h, n_t - 1, structure,
+                     plan.settings.horizon)
+        job = Job(fun, post=post, name="study", pre=pre)
+        P_of = mask
+
+    where = {int(pt): k for k, pt in enumerate(g.points)}
+
+    def make(index, pts):
+        k = [where[int(pt)] for pt in pts]
+        data = {"alpha": g.alpha[k], "labels": [plan.labels(int(pt)) for pt in pts],
+                "gains": plan.gains[pts], "delays": plan.delays[pts]}
+        if P_of is None:
+            return Chunk(index, len(pts), (), data)
+        P = plan.gains[pts][:, P_of] * g.alpha[k][:, None]
+        return Chunk(index, len(pts), (plan.states[pts].T.copy(), P.T.copy()), data)
+
+    return job, make
+
+
+def _dataset(plan: StudyPlan, values, final, engine):
+    import importlib.metadata as md
+
+    import xarray as xr
+
+    from .. import __version__
+
+    coords = {a.key: (a.key, np.array(a.values)) for a in plan.axes}
+    dims = tuple(a.key for a in plan.axes)
+    data = {}
+    for k, m in enumerate(plan.metrics):
+        met = resolve_metric(m)
+        data[m] = (dims, values[:, k].reshape(plan.shape), {"units": met.unit, "long_name": met.summary})
+    if not np.all(np.isnan(final)):
+        data["final_time"] = (dims, final.reshape(plan.shape),
+                              {"units": "s", "long_name": "time of each run's last grid point (the first at or "
+                                                          "after the horizon)"})
+    versions = {"teleop_analysis": __version__}
+    for pkg in ("casadi", "numpy", "sympy", "xarray"):
+        try:
+            versions[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:  # pragma: no cover
+            pass
+    s = plan.settings
+    attrs = {"title": "teleop-analysis sweep", "scenario": plan.text, "overrides": "\n".join(plan.overrides),
+             "grid": "\n".join(a.spec for a in plan.axes), "metrics": "\n".join(plan.metrics),
+             "level": s.level, "method": json.dumps(s.as_dict()["method"], sort_keys=True),
+             "horizon_s": float(s.horizon), "composition": plan.info["grid"], "plans": int(plan.info["plans"]),
+             "time_scaled_plans": int(plan.info["time_scaled_plans"]),
+             "versions": json.dumps(versions, sort_keys=True)}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+class _Checkpoint:
+    """Finished chunks of a study in ``OUT.partial/`` (one ``.npz`` per chunk, each written atomically)."""
+
+    def __init__(self, out: Path, plan: StudyPlan) -> None:
+        self.dir = out.with_name(out.name + ".partial")
+        self.fingerprint = plan.fingerprint()
+
+    def load(self, resume: bool) -> dict:
+        manifest = self.dir / "manifest.json"
+        if self.dir.exists() and manifest.exists():
+            old = json.loads(manifest.read_text()).get("fingerprint")
+            if old != self.fingerprint:
+                raise ValueError(f"{self.dir} holds the chunks of another study (a different scenario, grid, metric "
+                                 "or version): remove it, or write to another --out")
+            if not resume:
+                self.remove()
+        self.dir.mkdir(parents=True, exist_ok=True)
+        _atomic_write(manifest, json.dumps({"fingerprint": self.fingerprint}).encode())
+        done = {}
+        for f in sorted(self.dir.glob("chunk-*.npz")):
+            with np.load(f, allow_pickle=False) as z:
+                done[int(f.stem.split("-")[1])] = (z["values"], z["final"])
+        return done
+
+    def save(self, index: int, values, final) -> None:
+        import io
+
+        buf = io.BytesIO()
+        np.savez(buf, values=values, final=final)
+        _atomic_write(self.dir / f"chunk-{index:06d}.npz", buf.getvalue())
+
+    def remove(self) -> None:
+        if self.dir.exists():
+            for f in self.dir.iterdir():
+                f.unlink()
+            self.dir.rmdir()
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as fh:
+        fh.write(data)
+    os.replace(tmp, path)

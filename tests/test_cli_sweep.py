@@ -1,0 +1,56 @@
+"""``teleop-analysis sweep``: the help lists the metrics, bad grids end in one line, both engines write the same file."""
+
+import pytest
+
+from teleop_analysis.cli import main
+
+SETS = ["--set", 'simulation.level="linear"', "--set", 'simulation.method="expo-graded"', "--set",
+        "simulation.horizon=1.0", "--set", "simulation.step=0.05", "--set", "operator.times=[0]", "--set",
+        "operator.x=[0]", "--set", "operator.y=[0]"]
+GRID = ["--grid", "defaults.gain=5:10:2", "--grid", "defaults.delay=0.4:0.5:2"]
+
+
+def test_help_lists_every_metric_and_the_line_that_changes_on_a_cluster(capsys):
+    from teleop_analysis.sim.metrics import metric_names
+
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    out = capsys.readouterr().out
+    assert all(name in out for name in metric_names())
+    assert "--engine dask --scheduler tcp://HOST:8786" in out
+
+
+def test_a_local_sweep_writes_netcdf_that_xarray_reads(tmp_path, capsys):
+    xr = pytest.importorskip("xarray")
+    out = tmp_path / "s.nc"
+    assert main(["sweep", *SETS, *GRID, "--metric", "final-sync-error", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "4 points (2 x 2)" in text and str(out) in text
+    with xr.open_dataset(out) as ds:
+        assert ds["final-sync-error"].shape == (2, 2) and float(ds["final-sync-error"].max()) > 0
+
+
+@pytest.mark.parametrize("args,match", [
+    (["--grid", "defaults.gain=1:2:0"], "--grid defaults.gain: the axis is empty"),
+    (["--grid", "defaults.gainz=1:2:2"], "--grid defaults.gainz=1: defaults: unknown key(s) ['gainz']"),
+    (["--grid", "defaults.delay=-1:1:3"], "--grid defaults.delay=-1: defaults.delay must be a finite number >= 0"),
+    (["--grid", "defaults.gain=1:2:2", "--scheduler", "tcp://127.0.0.1:8786"], "--scheduler names a Dask scheduler"),
+    (["--grid", "defaults.gain=1:2:2", "--out", "x.csv"], "the results are netCDF"),
+], ids=["empty", "unknown-key", "rejected-value", "scheduler-without-dask", "not-netcdf"])
+def test_bad_sweeps_end_in_one_line_before_any_run(args, match, tmp_path, capsys):
+    argv = ["sweep", *SETS, "--metric", "final-sync-error", "--out", str(tmp_path / "s.nc"), *args]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and match in err, err
+    assert not (tmp_path / "s.nc").exists()
+
+
+@pytest.mark.slow
+def test_the_dask_engine_on_a_local_cluster_writes_the_same_file(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    local, remote = tmp_path / "local.nc", tmp_path / "dask.nc"
+    base = ["sweep", *SETS, *GRID, "--metric", "final-sync-error"]
+    assert main([*base, "--out", str(local)]) == 0
+    assert main([*base, "--engine", "dask", "--workers", "2", "--out", str(remote)]) == 0
+    assert "engine dask" in capsys.readouterr().out
+    assert remote.read_bytes() == local.read_bytes()  # the same numbers, the same attributes: the same bytes
