@@ -147,7 +147,9 @@ def jitcdde_nonlinear(model, rtol=1e-10, atol=1e-10):
     for k, (c, (s, T)) in enumerate(model.delayed.items()):
         sub[c] = sp.Symbol(f"D{k}")
         back[se.Symbol(f"D{k}")] = y(index[s], t - T)
-    f = [se.sympify(e.xreplace(sub)).subs(back) for e in model.rhs]
+    from teleop_analysis.model.potential import explicit
+
+    f = [se.sympify(e.xreplace(sub)).subs(back) for e in explicit(model.rhs)]
     t0 = time.perf_counter()
     dde = jitcdde(f, verbose=False, max_delay=max(T for _, T in model.delayed.values()))
     dde.compile_C(do_cse=False, verbose=False)

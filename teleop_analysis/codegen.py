@@ -13,6 +13,8 @@ import casadi as ca
 import numpy as np
 import sympy as sp
 
+from .model.potential import SafeGradientFunction
+
 __all__ = ["to_casadi", "casadi_function", "numpy_function", "UnsupportedExpressionError"]
 
 
@@ -210,6 +212,8 @@ def _tr_uncached(e: sp.Basic, symbols, cache):
     for fn, cafn in _UNARY.items():
         if isinstance(e, fn):
             return cafn(args[0])
+    if isinstance(e, SafeGradientFunction):
+        return _applied(type(e))(*args)
     if isinstance(e, sp.atan2):
         return ca.atan2(args[0], args[1])
     if isinstance(e, sp.Min):
@@ -243,6 +247,17 @@ def _tr_uncached(e: sp.Basic, symbols, cache):
     if isinstance(e, sp.Not):
         return ca.logic_not(args[0])
     raise UnsupportedExpressionError(f"to_casadi: no casadi counterpart for {type(e).__name__} in {e}")
+
+
+_APPLIED: dict = {}
+
+
+def _applied(cls) -> ca.Function:
+    """One casadi function per `SafeGradientFunction` class, generated from its expression (then called per use)."""
+    if cls not in _APPLIED:
+        _APPLIED[cls] = casadi_function(cls.__name__, [("point", cls.arguments)], [("value", cls.expression)])
+    fun = _APPLIED[cls]
+    return lambda *args: fun(ca.vertcat(*args))
 
 
 def _piecewise(e: sp.Piecewise, symbols, cache):

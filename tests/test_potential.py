@@ -173,3 +173,40 @@ def test_far_points_and_points_on_the_radii_are_finite():
     u = obstacle_potential(pts, OBS, R, RA)
     assert np.all(np.isfinite(g)) and np.all(np.isfinite(u))
     assert g[0].tolist() == [0.0, 0.0] and g[1].tolist() == [0.0, 0.0]  # at and beyond R: exactly zero
+
+
+def test_the_pair_gradient_is_one_applied_function_equal_to_the_safe_gradient(rng):
+    import casadi as ca
+
+    from teleop_analysis.codegen import casadi_function
+    from teleop_analysis.model.potential import SafeGradientFunction, explicit, safe_gradient_functions
+
+    eta_s = saturation_radius(R, RA, DEFAULT_GRADIENT_CAP)
+    gx, gy = safe_gradient_functions(sp.Float(R), sp.Float(RA), sp.Float(eta_s))
+    assert safe_gradient_functions(sp.Float(R), sp.Float(RA), sp.Float(eta_s)) == (gx, gy)  # one class per radii
+    body = potential_model().safe_gradient.xreplace({R_det: R, r_av: RA, eta_sat: eta_s})
+    a, b, c, d = sp.symbols("a b c d", real=True)
+    call = gx(a, b, c, d)
+    assert isinstance(call, SafeGradientFunction)  # stays one call on symbols
+    assert explicit(call) == body[0].xreplace({x_f: a, y_f: b, x_obs: c, y_obs: d})
+    f = casadi_function("g", [("p", (a, b, c, d))], [("g", sp.Matrix([gx(a, b, c, d), gy(a, b, c, d)]))])
+    for _ in range(20):  # points in every region: inside eta_s, the band r..R, and outside R
+        p = rng.uniform(-9, 9, 4)
+        exact = [float(e) for e in body.xreplace(dict(zip((x_f, y_f, x_obs, y_obs), map(sp.Float, p))))]
+        on_numbers = [float(g(*map(sp.Float, p))) for g in (gx, gy)]
+        assert on_numbers == exact  # a call on numbers is the expression at them
+        # casadi from the shared function against sympy: float64 round-off of ~30 operations
+        np.testing.assert_allclose(np.asarray(f(ca.DM(p))).ravel(), exact, rtol=1e-13, atol=1e-15)
+
+
+def test_the_unicycle_network_calls_the_pair_gradient_once_per_pair():
+    from teleop_analysis.model.dde import network_model
+    from teleop_analysis.model.potential import SafeGradientFunction
+    from teleop_analysis.scenario import Network, paper_graph
+    from teleop_analysis.scenario.obstacles import Potential
+
+    n = 4
+    net = Network.from_graph(paper_graph(n), {f"r{i}": (3.0 * i, 1.0) for i in range(1, n + 1)},
+                             master_model="unicycle", potential=Potential())
+    calls = network_model(net, "unicycle").rhs.atoms(SafeGradientFunction)
+    assert len(calls) == 2 * n * (n - 1)  # x and y of every ordered pair of robots (no obstacles here)

@@ -30,8 +30,8 @@ from ..scenario.network import LEVELS, Network
 from .formation import formation_model
 from .kinematics import kinematics_model
 from .linear_network import linear_network_model
-from .potential import potential_model
-from .symbols import R_det, d, eta_sat, l_i, phi, phi0_i, phi_f, r_av, x_c, x_f, x_obs, y_c, y_f, y_obs
+from .potential import safe_gradient_functions
+from .symbols import d, l_i, phi, phi0_i, phi_f, x_c, y_c
 
 __all__ = ["DelayedNetworkModel", "network_model"]
 
@@ -263,15 +263,17 @@ def _potential_gradient(network: Network):
     """The safe gradient (19) of the potential (17) as a function ``(point, obstacle) -> 2x1``, or None if off.
 
     Taken from `teleop_analysis.model.potential` (its NaN-free form, equal to (19) outside the saturation
-    radius given by the network's gradient cap); None when the potential is disabled.
+    radius given by the network's gradient cap), as two applied `SafeGradientFunction` s per pair (one shared
+    expression, not substituted pair by pair); None when the potential is disabled.
     """
     pot = network.potential
     if not pot.enabled or not ((pot.on_formation and network.obstacles) or pot.between_robots):
         return None
     eta_s = saturation_radius(pot.R, pot.r, pot.cap)
-    grad = potential_model().safe_gradient.xreplace({R_det: pot.R, r_av: pot.r, eta_sat: eta_s})
+    gx, gy = safe_gradient_functions(sp.Float(pot.R), sp.Float(pot.r), sp.Float(eta_s))
 
     def gradient(point, obstacle):
-        return grad.xreplace({x_f: point[0], y_f: point[1], x_obs: obstacle[0], y_obs: obstacle[1]})
+        args = (point[0], point[1], obstacle[0], obstacle[1])
+        return sp.Matrix([gx(*args), gy(*args)])
 
     return gradient

@@ -40,7 +40,7 @@ import sympy as sp
 
 from .symbols import R_det, eta_obs, eta_sat, r_av, x_f, x_obs, y_f, y_obs
 
-__all__ = ["PotentialModel", "potential_model"]
+__all__ = ["PotentialModel", "potential_model", "SafeGradientFunction", "safe_gradient_functions", "explicit"]
 
 
 
@@ -142,3 +142,74 @@ def potential_model() -> PotentialModel:
         safe_potential=safe_potential,
         safe_gradient=safe_gradient,
     )
+
+class SafeGradientFunction(sp.Function):
+    """One component of the safe gradient (19) at fixed radii, kept as one applied function of four coordinates.
+
+    ``G(x_f, y_f, x_obs, y_obs)``: a network with N robots repelling each other uses the gradient N (N - 1) times;
+    substituting each pair's coordinates into the expression (a ``Max`` and a ``Piecewise``, which sympy re-checks
+    on every substitution) took 0.08 s per pair. The applied function stays unevaluated on symbols and evaluates
+    on numbers; `teleop_analysis.codegen` generates one casadi function from `expression` and calls it per pair;
+    `explicit` substitutes the expression where a caller needs it written out. Subclasses (one per component and
+    radii, from `safe_gradient_functions`) set ``expression`` and ``arguments``.
+    """
+
+    nargs = 4
+    expression: sp.Expr = sp.S.Zero
+    arguments: tuple = (x_f, y_f, x_obs, y_obs)
+
+    @classmethod
+    def eval(cls, *args):
+        """The value when every argument is a number (else the call stays as it is)."""
+        if all(a.is_Number for a in args):
+            return cls.expression.xreplace(dict(zip(cls.arguments, args)))
+        return None
+
+    def written_out(self) -> sp.Expr:
+        """The expression with this call's arguments substituted."""
+        return self.expression.xreplace(dict(zip(self.arguments, self.args)))
+
+
+@lru_cache(maxsize=64)
+def safe_gradient_functions(R, r, eta_s) -> tuple:
+    """The two components of the safe gradient at radii ``(R, r, eta_s)`` as `SafeGradientFunction` classes.
+
+    Parameters
+    ----------
+    R, r, eta_s : float or sympy number
+        Detection, avoidance and saturation radii (m), ``r < eta_s < R``.
+
+    Returns
+    -------
+    (type, type)
+        ``Gx``, ``Gy``: ``Gx(x_f, y_f, x_obs, y_obs)`` is the x component of `PotentialModel.safe_gradient`.
+
+    Notes
+    -----
+    Eq. (19) of Palafox & Spong in its safe form (module docstring), one function per component, shared by every
+    pair of points that uses it.
+    """
+    body = potential_model().safe_gradient.xreplace({R_det: R, r_av: r, eta_sat: eta_s})
+    tag = f"{float(R):.17g}_{float(r):.17g}_{float(eta_s):.17g}".replace(".", "p").replace("-", "m")
+    return tuple(type(f"safe_grad_U{c}_{tag}", (SafeGradientFunction,), {"expression": body[i]})
+                 for i, c in enumerate("xy"))
+
+
+def explicit(expr):
+    """`expr` with every `SafeGradientFunction` call written out (for tools that need a plain expression).
+
+    Parameters
+    ----------
+    expr : sympy expression or matrix
+        E.g. a network's right-hand side.
+
+    Returns
+    -------
+    sympy expression or matrix
+
+    Notes
+    -----
+    The safe gradient (19) of Palafox & Spong substituted call by call (slow for many pairs: see
+    `SafeGradientFunction`).
+    """
+    return expr.replace(lambda e: isinstance(e, SafeGradientFunction), lambda e: e.written_out())
