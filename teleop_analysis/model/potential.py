@@ -151,11 +151,12 @@ class SafeGradientFunction(sp.Function):
     on every substitution) took 0.08 s per pair. The applied function stays unevaluated on symbols and evaluates
     on numbers; `teleop_analysis.codegen` generates one casadi function from `expression` and calls it per pair;
     `explicit` substitutes the expression where a caller needs it written out. Subclasses (one per component and
-    radii, from `safe_gradient_functions`) set ``expression`` and ``arguments``.
+    radii, from `safe_gradient_functions`) set ``expression`` and ``radii`` ``(R, r, eta_s)``.
     """
 
     nargs = 4
     expression: sp.Expr = sp.S.Zero
+    radii: tuple = ()
     arguments: tuple = (x_f, y_f, x_obs, y_obs)
 
     @classmethod
@@ -191,7 +192,7 @@ def safe_gradient_functions(R, r, eta_s) -> tuple:
     """
     body = potential_model().safe_gradient.xreplace({R_det: R, r_av: r, eta_sat: eta_s})
     tag = f"{float(R):.17g}_{float(r):.17g}_{float(eta_s):.17g}".replace(".", "p").replace("-", "m")
-    return tuple(type(f"safe_grad_U{c}_{tag}", (SafeGradientFunction,), {"expression": body[i]})
+    return tuple(type(f"safe_grad_U{c}_{tag}", (SafeGradientFunction,), {"expression": body[i], "radii": (R, r, eta_s)})
                  for i, c in enumerate("xy"))
 
 
@@ -209,7 +210,7 @@ def explicit(expr):
 
     Notes
     -----
-    The safe gradient (19) of Palafox & Spong substituted call by call (slow for many pairs: see
+    The safe gradient, eq. (19) of Palafox & Spong, substituted call by call (slow for many pairs: see
     `SafeGradientFunction`).
     """
     return expr.replace(lambda e: isinstance(e, SafeGradientFunction), lambda e: e.written_out())

@@ -9,6 +9,8 @@ name           method
 ``expo-graded`` `ExpoGraded`: exponential Lagrange steps of degree q on a mesh graded after each breakpoint,
                order q + 1 to q + 2, the fastest for the linear network at tight accuracy (linear level;
                gains at run time: sweeps and sensitivities)
+``dp8``        `DP8`: explicit Runge-Kutta of order 8 (12 stages) reading delayed values at stored stages, steps
+               across a kink of the potential as substeps; the fastest for the unicycle network at tight accuracy
 ``auto``       the rule `Auto` below, not a method: it picks one of the above for the network and grid
 =============  ==========================================================================================
 
@@ -58,12 +60,13 @@ from .expo import Expo
 from .expo_graded import ExpoGraded, GradedPlan
 from .gauss2 import Gauss2
 from .rk4 import RK4, RK4_STABILITY_LIMIT
+from .stages import DP8
 from .uniform import UniformPlan, UniformStepMethod
 
 __all__ = ["METHODS", "RULES", "Method", "Plan", "UniformStepMethod", "UniformPlan", "GradedPlan", "RK4", "Gauss2",
-           "Expo", "ExpoGraded", "Auto", "RK4_STABILITY_LIMIT", "method_names", "resolve", "require"]
+           "Expo", "ExpoGraded", "DP8", "Auto", "RK4_STABILITY_LIMIT", "method_names", "resolve", "require"]
 
-METHODS: dict[str, type[Method]] = {"rk4": RK4, "gauss2": Gauss2, "expo": Expo, "expo-graded": ExpoGraded}
+METHODS: dict[str, type[Method]] = {"rk4": RK4, "gauss2": Gauss2, "expo": Expo, "expo-graded": ExpoGraded, "dp8": DP8}
 """Every simulation method by name, in the order the ``auto`` rule prefers them."""
 
 
