@@ -13,7 +13,13 @@ import warnings
 import numpy as np
 import scipy.sparse as sps
 
-__all__ = ["numpy_rk4", "ddeint_run", "jitcdde_setup", "jitcdde_run", "jitcdde_nonlinear", "jitcdde_states"]
+__all__ = ["numpy_rk4", "ddeint_run", "jitcdde_setup", "jitcdde_run", "jitcdde_nonlinear", "jitcdde_states",
+           "jitcdde_sweep_setup", "jitcdde_sweep_point", "JITCDDE_STARTS"]
+
+JITCDDE_STARTS = ("step_on_discontinuities", "adjust_diff")
+"""How a JiTCDDE run starts from the constant past: its best configuration, ``step_on_discontinuities()`` with
+``min_step = 1e-16`` (steps land on the propagated breakpoints of the kink at t = 0), or ``adjust_diff()`` (the past
+smoothed in a short window before 0, which changes the problem and floors the accuracy at 5e-7 to 5e-5)."""
 
 
 def numpy_rk4(graph, q0, t_end, h, sample_every):
@@ -95,16 +101,17 @@ def jitcdde_setup(graph, do_cse=False):
     return dde, time.perf_counter() - t0
 
 
-def jitcdde_run(dde, q0, times, rtol=None, atol=None):
-    """Integrate a compiled JiTCDDE from the constant past `q0`; values at `times` (n_t, n, 2)."""
+def jitcdde_run(dde, q0, times, rtol=None, atol=None, start="step_on_discontinuities"):
+    """Integrate a compiled JiTCDDE from the constant past `q0`; values at `times` (n_t, n, 2).
+
+    `start` is one of `JITCDDE_STARTS`; with ``step_on_discontinuities`` the integration parameters include
+    ``min_step = 1e-16`` (the default minimum step is reached at t = 0 on this network).
+    """
     with warnings.catch_warnings():  # a repeated run replaces the past on purpose ("spline already contains points")
         warnings.simplefilter("ignore", UserWarning)
+        dde.purge_past()
         dde.constant_past(q0.ravel())
-    if rtol is not None:
-        dde.set_integration_parameters(rtol=rtol, atol=atol)
-    # step_on_discontinuities fails here (min_step reached at t = 0), so the past is made smooth at t = 0 by
-    # adjust_diff, JiTCDDE's other recommended start: it changes the problem within a tiny window before 0.
-    dde.adjust_diff()
+    _start_run(dde, rtol, atol, start)
     early = [i for i, tt in enumerate(times) if tt <= dde.t]
     out = np.empty((len(times), q0.shape[0], 2))
     if early:
@@ -114,6 +121,57 @@ def jitcdde_run(dde, q0, times, rtol=None, atol=None):
     for i in range(len(early), len(times)):
         out[i] = dde.integrate(times[i]).reshape(-1, 2)
     return out
+
+
+def _start_run(dde, rtol, atol, start):
+    """Integration parameters and the start at t = 0 (`JITCDDE_STARTS`)."""
+    params = {} if rtol is None else {"rtol": rtol, "atol": atol}
+    if start == "step_on_discontinuities":
+        dde.set_integration_parameters(min_step=1e-16, **params)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            dde.step_on_discontinuities()
+    else:
+        if params:
+            dde.set_integration_parameters(**params)
+        dde.adjust_diff()
+
+
+def jitcdde_sweep_setup(n_robots, t_max):
+    """One compiled JiTCDDE of Fig. 4 with N robots whose gain K and delay T are control parameters (every link K,
+    T; the master anchored with K): the peer of a (K, T) sweep, compiled once. Returns (dde, compile seconds)."""
+    import symengine as se
+    from jitcdde import jitcdde, t, y
+
+    from teleop_analysis.scenario import paper_graph
+
+    K, T = se.symbols("K T")
+    a0, delayed = paper_graph(n_robots, 1.0, 1.0).linear_matrices()  # unit gains: the structure, times K below
+    n = a0.shape[0]
+    f = []
+    for k in range(n):
+        for c in range(2):
+            expr = K * a0[k, k] * y(2 * k + c)
+            for _, A in delayed:
+                for j in np.nonzero(A[k])[0]:
+                    expr = expr + K * A[k, j] * y(2 * int(j) + c, t - T)
+            f.append(expr)
+    t0 = time.perf_counter()
+    dde = jitcdde(f, control_pars=[K, T], max_delay=t_max, verbose=False)
+    dde.compile_C(do_cse=True, verbose=False)
+    return dde, time.perf_counter() - t0
+
+
+def jitcdde_sweep_point(dde, q0, gain, delay, t_end, rtol=1e-10, atol=1e-10, start="step_on_discontinuities"):
+    """One point of the sweep on the compiled `dde`: the outputs (n, 2) at `t_end` from the constant past `q0`."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        dde.purge_past()
+        dde.constant_past(q0.ravel())
+    dde.set_parameters(gain, delay)
+    dde.delays = [delay, 0.0]  # numeric, for step_on_discontinuities (the compiled code reads the parameter)
+    _start_run(dde, rtol, atol, start)
+    return dde.integrate(t_end).reshape(-1, 2)
 
 
 def jitcdde_nonlinear(model, rtol=1e-10, atol=1e-10):
@@ -157,9 +215,12 @@ def jitcdde_nonlinear(model, rtol=1e-10, atol=1e-10):
     return dde, time.perf_counter() - t0
 
 
-def jitcdde_states(dde, x0, times):
-    """Integrate from the constant past `x0` (``adjust_diff`` start); states at `times`, shape (n_t, n_x)."""
-    dde.constant_past(np.asarray(x0, dtype=float))
-    dde.adjust_diff()
+def jitcdde_states(dde, x0, times, rtol=1e-10, atol=1e-10, start="step_on_discontinuities"):
+    """Integrate from the constant past `x0` (a start of `JITCDDE_STARTS`); states at `times`, shape (n_t, n_x)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        dde.purge_past()
+        dde.constant_past(np.asarray(x0, dtype=float))
+    _start_run(dde, rtol, atol, start)
     past = dde.get_state()
     return np.array([np.asarray(past.get_state(tt)) if tt <= dde.t else dde.integrate(tt) for tt in times])

@@ -6,6 +6,7 @@ Usage (from the repository root, with the ``bench`` extra installed: ``pip insta
     .venv/bin/python benchmarks/run.py --only linear --sizes 3 30
     .venv/bin/python benchmarks/run.py --only sweep
     .venv/bin/python benchmarks/run.py --only nonlinear
+    .venv/bin/python benchmarks/run.py --only study --only dask   # the (K, T) study and the Dask engine
 
 Linear network (25)-(27) with the paper's values (K = 10, T = 0.5 s) on t in [0, 100] s, robots' initial points
 drawn uniformly in [-3, 7] x [-6, 4] (seed 1, not centred on the origin). Accuracy is the max error over
@@ -27,8 +28,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from peers import (ddeint_run, jitcdde_nonlinear, jitcdde_run, jitcdde_setup, jitcdde_states,  # noqa: E402
-                   numpy_rk4)
+from peers import (JITCDDE_STARTS, ddeint_run, jitcdde_nonlinear, jitcdde_run, jitcdde_setup,  # noqa: E402
+                   jitcdde_states, numpy_rk4)
+import sweeps  # noqa: E402
 
 from teleop_analysis.scenario import Edge, Graph, Node, paper_graph  # noqa: E402
 from teleop_analysis.model.dde import network_model  # noqa: E402
@@ -37,7 +39,8 @@ from teleop_analysis.sim import Settings, build_plan, simulate, stiffness_rate, 
 from teleop_analysis.sim.exact import linear_exact  # noqa: E402
 from teleop_analysis.model import dde as _nn, linear_network as _lin  # noqa: E402
 from teleop_analysis.sim import build as _build  # noqa: E402
-from teleop_analysis.sim.methods import expo_graded as _graded  # noqa: E402
+from teleop_analysis.sim.methods import _phi  # noqa: E402
+from teleop_analysis.sim.methods import DP8  # noqa: E402
 from teleop_analysis.sim.inputs import initial_state  # noqa: E402
 
 K, T, T_END, T_ACC = 10.0, 0.5, 100.0, 10.0
@@ -104,8 +107,8 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END, repeat=3):
     _build._build_plan.cache_clear()
     _nn._build.cache_clear()
     _lin.linear_network_model.cache_clear()
-    _graded._weights.cache_clear()
-    _graded._lagrange_mp.cache_clear()
+    for cached in (_phi.weights_function, _phi._mapped, _phi._subinterval_table, _phi._lagrange_mp):
+        cached.cache_clear()
     t0 = time.perf_counter()
     # Results every 0.05 s, like the peers' output (save_every divides every delay at these steps).
     settings = Settings(horizon=horizon, step=h, method=method, compile=compile_,
@@ -183,14 +186,18 @@ def linear(sizes, skip_slow):
             t_dd, vals = _best(lambda: ddeint_run(g, q0, times))
             _row(n, "ddeint", "default (odeint, interpolated past)", f"{_err(vals, exact):.1e}", "0",
                  f"{10 * t_dd:.2f} (x10)", f"{10 * t_dd / ours:.1f}")
-        for label, cse, tol in (("JiTCDDE default", False, None), ("JiTCDDE rtol = atol = 1e-10, do_cse", True, 1e-10)):
+        configs = (("JiTCDDE default", False, None, JITCDDE_STARTS[0]),
+                   ("JiTCDDE rtol = atol = 1e-10, do_cse", True, 1e-10, JITCDDE_STARTS[0]),
+                   ("JiTCDDE rtol = atol = 1e-10, do_cse", True, 1e-10, JITCDDE_STARTS[1]))
+        for label, cse, tol, start in configs:
             dde, compile_s = jitcdde_setup(g, do_cse=cse)
             times = np.arange(len(exact)) * 0.05
             long = n >= 300
             run_j, vals = _best(lambda: jitcdde_run(dde, q0, times if long else np.concatenate([times, [T_END]]),
-                                                    tol, tol))
+                                                    tol, tol, start))
             run_j, note = (10 * run_j, " (x10)") if long else (run_j, "")
-            _row(n, label, "adjust_diff past", f"{_err(vals[:len(times)], exact):.1e}", f"{compile_s:.2f}",
+            how = "step_on_discontinuities, min_step 1e-16" if start == JITCDDE_STARTS[0] else "adjust_diff past"
+            _row(n, label, how, f"{_err(vals[:len(times)], exact):.1e}", f"{compile_s:.2f}",
                  f"{run_j:.3f}{note}", f"{run_j / ours:.2f}")
 
 
@@ -213,54 +220,95 @@ def sweep_bench(points=1000):
 
 
 def nonlinear():
+    """Sec. V (full unicycles, potential on, 100 s): ours and JiTCDDE against a converged reference, whole horizon."""
     net = load_network()
     base = Settings.from_mapping(net.simulation)
     t0 = time.perf_counter()
-    network_model(net, "unicycle")
+    model = network_model(net, "unicycle")
     print(f"sympy model generation of the nonlinear Sec. V network (first in this process, including the "
           f"kinematic, formation and potential models): {time.perf_counter() - t0:.2f} s")
-    _row("Sec. V nonlinear", "settings", "max state difference on [0, 10] vs h/8 Gauss-2", "setup (s)",
-         "run on [0, horizon] (s)")
-    _row(*["---"] * 5)
-    ref = simulate(net, base.replace(horizon=T_ACC, step=base.step / 8, method="gauss2"))
-    for method, h in (("rk4", base.step), ("gauss2", base.step), ("rk4", base.step / 4)):
-        settings = base.replace(method=method, step=h)
+    # The reference: rk4 at h = 0.01 / 32 s on [0, 100] s, saved every 0.01 s; its own error is estimated as its
+    # distance to dp8 at h = T/100 (an independent method and grid).
+    t0 = time.perf_counter()
+    ref = simulate(net, base.replace(method="rk4", step=base.step / 32, save_every=32)).state
+    other = simulate(net, base.replace(method="dp8", step=T / 100, save_every=2)).state
+    print(f"reference: rk4 h = T/1600 ({time.perf_counter() - t0:.1f} s); its distance to dp8 h = T/100: "
+          f"{np.abs(ref - other).max():.1e}")
+    n10 = int(round(T_ACC / base.step)) + 1
+    _row("Sec. V nonlinear, N = 3, 100 s", "settings", "max state error on [0, 100]", "on [0, 10]", "setup (s)",
+         "run (s)", "JiTCDDE at <= 1e-8 / this")
+    _row(*["---"] * 7)
+    rows = []
+
+    def ours(label, method, h, compile_):
+        every = max(1, int(round(base.step / h)))
+        settings = base.replace(method=method, step=h, save_every=every, compile=compile_)
+        _build._build_plan.cache_clear()
         t0 = time.perf_counter()
         plan = build_plan(network_model(net, "unicycle"), settings)
         plan.prepare()
         setup = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        res = simulate(net, settings)
-        run = time.perf_counter() - t0
-        stride = int(round(h / (base.step / 8)))  # the reference runs at base.step / 8
-        n = int(round(T_ACC / h)) + 1
-        err = np.abs(res.state[:n] - ref.state[::stride][:n]).max()
-        _row(f"N = 3, horizon {base.horizon:g} s", f"{method}, h = {h:g}", f"{err:.1e}", f"{setup:.2f}",
-             f"{run:.2f}")
-    # An independent solver on the same sympy model: JiTCDDE at rtol = atol = 1e-10.
-    dde, compile_s = jitcdde_nonlinear(network_model(net, "unicycle"))
-    times = np.arange(0, T_ACC + 1e-9, base.step)
-    t0 = time.perf_counter()
-    vals = jitcdde_states(dde, initial_state(network_model(net, "unicycle")), np.append(times, base.horizon))
-    run = time.perf_counter() - t0
-    err = np.abs(vals[:len(times)] - ref.state[::8][:len(times)]).max()
-    _row(f"N = 3, horizon {base.horizon:g} s", "JiTCDDE rtol = atol = 1e-10 (adjust_diff)", f"{err:.1e}",
-         f"{compile_s:.2f}", f"{run:.2f}")
+        run, res = _best(lambda: simulate(net, settings), 2)
+        stride = max(1, int(round(h / base.step)))
+        want = ref[::stride][:len(res.state)]
+        err = np.abs(res.state - want)
+        n = max(1, int(round(T_ACC / max(h, base.step)))) + 1
+        rows.append((label, float(err.max()), float(err[:n].max()), setup, run))
+
+    for n_sub in (50, 500):
+        for comp in (False, True):
+            ours(f"rk4, h = T/{n_sub}{', JIT' if comp else ''}", "rk4", T / n_sub, comp)
+    ours("gauss2, h = T/50", "gauss2", T / 50, False)
+    for n_sub in (25, 50):
+        for comp in (False, True):
+            ours(f"dp8, h = T/{n_sub}{', JIT' if comp else ''}", "dp8", T / n_sub, comp)
+    ours("dp8 without substeps, h = T/25, JIT", DP8(substeps=1), T / 25, True)
+    peers = []
+    times = np.arange(0, base.horizon + 1e-9, base.step)
+    for tol, start in ((1e-10, JITCDDE_STARTS[0]), (1e-11, JITCDDE_STARTS[0]), (1e-12, JITCDDE_STARTS[0]),
+                       (1e-10, JITCDDE_STARTS[1])):
+        dde, compile_s = jitcdde_nonlinear(model, tol, tol)
+        run, vals = _best(lambda: jitcdde_states(dde, initial_state(model), times, tol, tol, start), 2)
+        err = np.abs(vals - ref[:len(vals)])
+        how = "step_on_discontinuities, min_step 1e-16" if start == JITCDDE_STARTS[0] else "adjust_diff past"
+        peers.append((f"JiTCDDE rtol = atol = {tol:g}, {how}", float(err.max()), float(err[:n10].max()), compile_s,
+                      run))
+    meeting = [p for p in peers if p[1] <= 1e-8]
+    peer_time = min(p[4] for p in meeting) if meeting else None
+    for label, err, err10, setup, run in rows + peers:
+        ratio = f"{peer_time / run:.1f}" if peer_time and not label.startswith("JiTCDDE") else ""
+        _row("", label, f"{err:.1e}", f"{err10:.1e}", f"{setup:.2f}", f"{run:.3f}", ratio)
+
+
+def study(q0):
+    """The 10^4-point (K, T) study of the N = 30 linear network against the JiTCDDE loop (`sweeps.sweep_bench`)."""
+    sweeps.sweep_bench(_row, q0)
+
+
+def dask(q0):
+    """The Dask engine: 1 and 2 workers, and the in-process map (`sweeps.dask_bench`)."""
+    sweeps.dask_bench(_row, q0)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--only", choices=["linear", "sweep", "nonlinear"], action="append")
+    ap.add_argument("--only", choices=["linear", "sweep", "study", "dask", "nonlinear"], action="append")
     ap.add_argument("--sizes", type=int, nargs="+", default=[3, 30, 300])
     ap.add_argument("--skip-slow", action="store_true", help="time numpy RK4 on [0, 10] only (x10)")
     args = ap.parse_args(argv)
-    parts = args.only or ["linear", "sweep", "nonlinear"]
+    parts = args.only or ["linear", "sweep", "study", "dask", "nonlinear"]
     t0 = time.perf_counter()
     if "linear" in parts:
         linear(args.sizes, args.skip_slow)
         print()
     if "sweep" in parts:
         sweep_bench()
+        print()
+    if "study" in parts:
+        study(_start(sweeps.N_ROBOTS))
+        print()
+    if "dask" in parts:
+        dask(_start(sweeps.N_ROBOTS))
         print()
     if "nonlinear" in parts:
         nonlinear()

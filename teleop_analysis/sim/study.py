@@ -747,7 +747,9 @@ def _job(plan: StudyPlan, g: _Group):
             f"{forms[0]}.phi" in model.state_labels
         if heading:
             rows.append(states[model.state_labels.index(f"{forms[0]}.phi"), :])
-        fun = ca.Function("point", [x0, p, *extra], [ca.vertcat(*rows)])
+        from .methods.uniform import jit_options
+
+        fun = ca.Function("point", [x0, p, *extra], [ca.vertcat(*rows)], jit_options(g.settings))
         context = _context(g.network, g.settings, sp)
         post = _Post(plan.metrics, context, outs.shape[0] + heading, heading, sp.h, n_t - 1, structure,
                      plan.settings.horizon)

@@ -170,11 +170,18 @@ def numeric_weights(z, q: int) -> np.ndarray:
     unique, inverse = np.unique(z, return_inverse=True)
     if unique.size == 0:
         return np.zeros((0, q * (q + 2)))
-    values = np.asarray(_mapped(q, unique.size)(unique[None, :])).T
+    # In batches of a few fixed sizes (building a map costs milliseconds, so there are few of them, kept).
+    size = 1 << max(0, min(8, int(math.ceil(math.log2(unique.size)))))
+    fun = _mapped(q, size)
+    values = np.empty((unique.size, q * (q + 2)))
+    for a in range(0, unique.size, size):
+        part = unique[a:a + size]
+        padded = np.concatenate([part, np.full(size - part.size, part[-1])])
+        values[a:a + part.size] = np.asarray(fun(padded[None, :])).T[:part.size]
     return values[inverse]
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=16)
 def _mapped(q: int, n: int) -> ca.Function:
     """`weights_function` mapped over `n` values (building a map costs milliseconds: kept)."""
     return weights_function(q).map(n)

@@ -1,0 +1,149 @@
+"""Sweep benchmarks, side by side in one run: a (K, T) study of the N = 30 linear network, and the Dask engine.
+
+* ``sweep_bench``: a 100 x 100 grid of K in [5, 15] 1/s and T in [0.25, 0.75] s (10^4 points), t in [0, 10] s,
+  the metric ``final-sync-error``: `teleop_analysis.sim.study` with ``expo-graded`` (the exact time scaling: one
+  plan per band of delays) against a loop of JiTCDDE runs on ONE compiled model whose K and T are control
+  parameters (no recompilation), at its best configuration (``step_on_discontinuities`` with ``min_step = 1e-16``,
+  rtol = atol = 1e-10). JiTCDDE is timed on a subset of points spread over the grid and extrapolated (its full loop
+  would take more than an hour here). Accuracy: each solver's metric against the metric of the exact solution
+  (`teleop_analysis.sim.exact.linear_exact`) at the same points and the same final time.
+* ``dask_bench``: one 2000-point slice of that study on the Dask engine with a LocalCluster of 1 and of 2 worker
+  processes (started before the clock, connected to by address), and in this process (the local engine, 1 and 2
+  threads): the speed-up of 2 workers over 1, and the overhead per task against the in-process map.
+"""
+
+from __future__ import annotations
+
+import logging
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from peers import jitcdde_sweep_point, jitcdde_sweep_setup
+from teleop_analysis.engines import DaskEngine, LocalEngine
+from teleop_analysis.scenario import paper_graph
+from teleop_analysis.sim.exact import linear_exact
+from teleop_analysis.sim.study import GridAxis, plan_study, run_study
+
+__all__ = ["sweep_bench", "dask_bench", "scenario_text"]
+
+N_ROBOTS, T_END = 30, 10.0
+GAINS = np.linspace(5.0, 15.0, 100)
+DELAYS = np.linspace(0.25, 0.75, 100)
+
+
+def scenario_text(n_robots: int, q0: np.ndarray, step: float) -> str:
+    """A TOML scenario of Fig. 4 with `n_robots`, the linear level, outputs `q0` (master, formation, robots)."""
+    lines = ['name = "bench"', 'master_model = "linear"', 'formation_shape = "explicit"',
+             "[defaults]", "gain = 10.0", "delay = 0.5", "d = 1.0"]
+    names = ["m", "f"] + [f"r{i}" for i in range(1, n_robots + 1)]
+    kinds = ["master", "formation"] + ["robot"] * n_robots
+    for i, (name, kind) in enumerate(zip(names, kinds)):
+        shift = 0.0 if kind == "master" else 1.0  # a unicycle's output is its axle plus d = 1 along heading 0
+        lines += ["[[nodes]]", f'name = "{name}"', f'kind = "{kind}"', f"x = {float(q0[i, 0] - shift)!r}",
+                  f"y = {float(q0[i, 1])!r}"]
+    lines += ["[potential]", "enabled = false", "[simulation]", f"horizon = {T_END}", f"step = {step}",
+              'method = "expo-graded"', 'level = "linear"']
+    return "\n".join(lines) + "\n"
+
+
+def _exact_sync(graph, q0, t_f, per):
+    """The final-sync-error metric of the exact solution at t_f (on its grid of T / per)."""
+    cols = [linear_exact(graph, q0[:, c], t_f, per) for c in (0, 1)]
+    at = int(np.argmin(np.abs(cols[0][0] - t_f)))
+    q = np.stack([c[1][at] for c in cols], axis=1)
+    return float(np.sqrt(sum(np.sum((q[graph.index(e.a)] - q[graph.index(e.b)]) ** 2) for e in graph.edges)))
+
+
+def _sync(graph, q):
+    return float(np.sqrt(sum(np.sum((q[graph.index(e.a)] - q[graph.index(e.b)]) ** 2) for e in graph.edges)))
+
+
+def sweep_bench(row, q0, step=0.05, subset=40, best=None):
+    """The 10^4-point (K, T) study against the JiTCDDE loop; prints rows with `row`."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "bench.toml"
+        path.write_text(scenario_text(N_ROBOTS, q0, step))
+        axes = [GridAxis("defaults.gain", tuple(GAINS)), GridAxis("defaults.delay", tuple(DELAYS))]
+        t0 = time.perf_counter()
+        plan = plan_study(path, axes, ["final-sync-error"])
+        t_plan = time.perf_counter() - t0
+        ds = run_study(plan, LocalEngine(threads=2))
+        t_ours = time.perf_counter() - t0
+    ours = ds["final-sync-error"].values
+    t_f = ds["final_time"].values
+    # The subset: points spread over the grid (every 250th in row-major order, both ends included).
+    pick = np.unique(np.linspace(0, GAINS.size * DELAYS.size - 1, subset).round().astype(int))
+    dde, compile_s = jitcdde_sweep_setup(N_ROBOTS, float(DELAYS.max()))
+    err_ours, err_j, t_j = [], [], 0.0
+    steps = {}
+    for g in plan.groups:
+        per = int(round(g.network.graph.delays()[0] / g.settings.step)) if g.settings.step else None
+        for pt in g.points:
+            steps[int(pt)] = per
+    for i in pick:
+        a, b = np.unravel_index(i, ours.shape)
+        K, T = GAINS[a], DELAYS[b]
+        graph = paper_graph(N_ROBOTS, K, T)
+        exact = _exact_sync(graph, q0, t_f[a, b], steps[int(i)])
+        err_ours.append(abs(ours[a, b] - exact))
+        t1 = time.perf_counter()
+        q = jitcdde_sweep_point(dde, q0, K, T, t_f[a, b])
+        t_j += time.perf_counter() - t1
+        err_j.append(abs(_sync(graph, q) - exact))
+    n = ours.size
+    t_loop = t_j / len(pick) * n
+    row("sweep", "points", "solver", "settings", "max metric error (subset)", "setup (s)", "time (s)", "ratio")
+    row(*["---"] * 8)
+    row(f"N = {N_ROBOTS}, K x T", n, "teleop-analysis study (ours)",
+        f"expo-graded, step {step} s at the band's longest delay, {plan.info['plans']} time-scaled plans",
+        f"{max(err_ours):.1e}", f"{t_plan:.2f} (planning)", f"{t_ours:.1f} (all, planning and builds included)", "")
+    row(f"N = {N_ROBOTS}, K x T", n, "JiTCDDE loop, one compiled model (K, T control parameters)",
+        "step_on_discontinuities, min_step 1e-16, rtol = atol = 1e-10", f"{max(err_j):.1e}", f"{compile_s:.2f}",
+        f"{t_loop:.0f} (extrapolated from {len(pick)} points, {t_j:.1f} s)", f"{t_loop / t_ours:.0f}")
+    return plan
+
+
+def dask_bench(row, q0, step=0.05, n_gains=20):
+    """A 20 x 100-point slice of the study on Dask (1 and 2 workers) and in this process (1 and 2 threads)."""
+    import distributed
+
+    axes = [GridAxis("defaults.gain", tuple(GAINS[::GAINS.size // n_gains][:n_gains])),
+            GridAxis("defaults.delay", tuple(DELAYS))]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "bench.toml"
+        path.write_text(scenario_text(N_ROBOTS, q0, step))
+        plan = plan_study(path, axes, ["final-sync-error"])
+        n_chunks = sum(-(-len(g.points) // plan.chunk) for g in plan.groups)
+        timings, values = {}, {}
+        for threads in (1, 2):
+            t0 = time.perf_counter()
+            values[f"local{threads}"] = run_study(plan, LocalEngine(threads=threads))["final-sync-error"].values
+            timings[f"local{threads}"] = time.perf_counter() - t0
+        for workers in (1, 2):
+            t0 = time.perf_counter()
+            cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                               host="127.0.0.1", dashboard_address=None, silence_logs=logging.ERROR)
+            start = time.perf_counter() - t0
+            try:
+                t0 = time.perf_counter()
+                engine = DaskEngine(scheduler=cluster.scheduler_address, timeout=600)
+                values[f"dask{workers}"] = run_study(plan, engine)["final-sync-error"].values
+                timings[f"dask{workers}"] = time.perf_counter() - t0
+                timings[f"start{workers}"] = start
+            finally:
+                cluster.close()
+    same = all(np.array_equal(v, values["local2"]) for v in values.values())
+    row("engine", "points / chunks", "time (s)", "speed-up", "notes")
+    row(*["---"] * 5)
+    base = timings["dask1"]
+    for key, label in (("local1", "local, 1 thread"), ("local2", "local, 2 threads (casadi thread map)"),
+                       ("dask1", "dask, LocalCluster 1 worker"), ("dask2", "dask, LocalCluster 2 workers")):
+        note = f"cluster start {timings['start' + key[-1]]:.1f} s, not counted" if key.startswith("dask") else ""
+        row(label, f"{plan.n_points} / {n_chunks}", f"{timings[key]:.2f}", f"{base / timings[key]:.2f}", note)
+    overhead = (timings["dask1"] - timings["local1"]) / n_chunks
+    row("per-task overhead, dask 1 worker vs local 1 thread", "", f"{overhead * 1e3:.1f} ms per chunk", "",
+        f"{plan.chunk} points per chunk; the same numbers on every engine: {same}")
+    return timings
