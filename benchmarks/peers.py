@@ -171,7 +171,7 @@ def jitcdde_sweep_point(dde, q0, gain, delay, t_end, rtol=1e-10, atol=1e-10, sta
     dde.set_parameters(gain, delay)
     dde.delays = [delay, 0.0]  # numeric, for step_on_discontinuities (the compiled code reads the parameter)
     _start_run(dde, rtol, atol, start)
-    return dde.integrate(t_end).reshape(-1, 2)
+    return np.array(dde.integrate(t_end)).reshape(-1, 2)
 
 
 def jitcdde_nonlinear(model, rtol=1e-10, atol=1e-10):
@@ -222,5 +222,7 @@ def jitcdde_states(dde, x0, times, rtol=1e-10, atol=1e-10, start="step_on_discon
         dde.purge_past()
         dde.constant_past(np.asarray(x0, dtype=float))
     _start_run(dde, rtol, atol, start)
-    past = dde.get_state()
-    return np.array([np.asarray(past.get_state(tt)) if tt <= dde.t else dde.integrate(tt) for tt in times])
+    # A time JiTCDDE's last step already passed is read from its current past (fetched again each time: the past
+    # it keeps drops old points as it goes).
+    return np.array([np.array(dde.get_state().get_state(tt)) if tt <= dde.t else np.array(dde.integrate(tt))
+                     for tt in times])

@@ -276,7 +276,8 @@ def nonlinear():
     meeting = [p for p in peers if p[1] <= 1e-8]
     peer_time = min(p[4] for p in meeting) if meeting else None
     for label, err, err10, setup, run in rows + peers:
-        ratio = f"{peer_time / run:.1f}" if peer_time and not label.startswith("JiTCDDE") else ""
+        ours_ok = not label.startswith("JiTCDDE") and err <= 1e-8
+        ratio = f"{peer_time / run:.1f}" if peer_time and ours_ok else ""
         _row("", label, f"{err:.1e}", f"{err10:.1e}", f"{setup:.2f}", f"{run:.3f}", ratio)
 
 

@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import logging
+import math
 import tempfile
 import time
 from pathlib import Path
@@ -61,48 +62,83 @@ def _sync(graph, q):
     return float(np.sqrt(sum(np.sum((q[graph.index(e.a)] - q[graph.index(e.b)]) ** 2) for e in graph.edges)))
 
 
-def sweep_bench(row, q0, step=0.05, subset=40, best=None):
-    """The 10^4-point (K, T) study against the JiTCDDE loop; prints rows with `row`."""
+def sweep_bench(row, q0, step=0.05, subset=40):
+    """The 10^4-point (K, T) study against the JiTCDDE loop; prints rows with `row`.
+
+    The JiTCDDE subset is timed twice, before and after our study, each point's time the faster of the two (the
+    benchmarks' best-of rule), in wall and in CPU time (CPU time is less affected by other jobs on the machine).
+    """
+    import distributed
+
+    pick = np.unique(np.linspace(0, GAINS.size * DELAYS.size - 1, subset).round().astype(int))
+    dde, compile_s = jitcdde_sweep_setup(N_ROBOTS, float(DELAYS.max()))
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.toml"
         path.write_text(scenario_text(N_ROBOTS, q0, step))
         axes = [GridAxis("defaults.gain", tuple(GAINS)), GridAxis("defaults.delay", tuple(DELAYS))]
-        t0 = time.perf_counter()
         plan = plan_study(path, axes, ["final-sync-error"])
-        t_plan = time.perf_counter() - t0
-        ds = run_study(plan, LocalEngine(threads=2))
-        t_ours = time.perf_counter() - t0
+        t_f = np.full((GAINS.size, DELAYS.size), np.nan)
+        for g in plan.groups:  # each point's last grid point, as the study will report it
+            per_step = g.alpha * g.settings.step
+            for pt, hs in zip(g.points, per_step):
+                a, b = np.unravel_index(int(pt), t_f.shape)
+                t_f[a, b] = math.ceil(T_END / hs - 1e-9) * hs
+        jit_wall, jit_cpu = np.full(pick.size, np.inf), np.full(pick.size, np.inf)
+        jit_vals = {}
+
+        def peer_pass():
+            for k, i in enumerate(pick):
+                a, b = np.unravel_index(i, t_f.shape)
+                w0, c0 = time.perf_counter(), time.process_time()
+                jit_vals[int(i)] = jitcdde_sweep_point(dde, q0, GAINS[a], DELAYS[b], t_f[a, b])
+                jit_wall[k] = min(jit_wall[k], time.perf_counter() - w0)
+                jit_cpu[k] = min(jit_cpu[k], time.process_time() - c0)
+
+        peer_pass()
+        w0, c0 = time.perf_counter(), time.process_time()
+        plan = plan_study(path, axes, ["final-sync-error"])
+        t_plan = time.perf_counter() - w0
+        ds = run_study(plan, LocalEngine(threads=1))
+        t_ours, c_ours = time.perf_counter() - w0, time.process_time() - c0
+        peer_pass()
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                           dashboard_address=None, silence_logs=logging.ERROR)
+        try:
+            w0 = time.perf_counter()
+            plan2 = plan_study(path, axes, ["final-sync-error"])
+            ds2 = run_study(plan2, DaskEngine(scheduler=cluster.scheduler_address, timeout=600))
+            t_dask = time.perf_counter() - w0
+        finally:
+            cluster.close()
     ours = ds["final-sync-error"].values
-    t_f = ds["final_time"].values
-    # The subset: points spread over the grid (every 250th in row-major order, both ends included).
-    pick = np.unique(np.linspace(0, GAINS.size * DELAYS.size - 1, subset).round().astype(int))
-    dde, compile_s = jitcdde_sweep_setup(N_ROBOTS, float(DELAYS.max()))
-    err_ours, err_j, t_j = [], [], 0.0
+    assert np.allclose(ds["final_time"].values, t_f, rtol=0, atol=1e-12)
     steps = {}
     for g in plan.groups:
-        per = int(round(g.network.graph.delays()[0] / g.settings.step)) if g.settings.step else None
+        per = int(round(g.network.graph.delays()[0] / g.settings.step))
         for pt in g.points:
             steps[int(pt)] = per
+    err_ours, err_j = [], []
     for i in pick:
         a, b = np.unravel_index(i, ours.shape)
-        K, T = GAINS[a], DELAYS[b]
-        graph = paper_graph(N_ROBOTS, K, T)
+        graph = paper_graph(N_ROBOTS, GAINS[a], DELAYS[b])
         exact = _exact_sync(graph, q0, t_f[a, b], steps[int(i)])
         err_ours.append(abs(ours[a, b] - exact))
-        t1 = time.perf_counter()
-        q = jitcdde_sweep_point(dde, q0, K, T, t_f[a, b])
-        t_j += time.perf_counter() - t1
-        err_j.append(abs(_sync(graph, q) - exact))
+        err_j.append(abs(_sync(graph, jit_vals[int(i)]) - exact))
     n = ours.size
-    t_loop = t_j / len(pick) * n
-    row("sweep", "points", "solver", "settings", "max metric error (subset)", "setup (s)", "time (s)", "ratio")
-    row(*["---"] * 8)
-    row(f"N = {N_ROBOTS}, K x T", n, "teleop-analysis study (ours)",
+    loop_wall, loop_cpu = jit_wall.mean() * n, jit_cpu.mean() * n
+    row("sweep", "points", "solver", "settings", "max metric error (subset)", "setup (s)", "wall (s)", "CPU (s)",
+        "JiTCDDE loop / this (wall, CPU)")
+    row(*["---"] * 9)
+    row(f"N = {N_ROBOTS}, K x T", n, "teleop-analysis study (ours), local engine, 1 process",
         f"expo-graded, step {step} s at the band's longest delay, {plan.info['plans']} time-scaled plans",
-        f"{max(err_ours):.1e}", f"{t_plan:.2f} (planning)", f"{t_ours:.1f} (all, planning and builds included)", "")
+        f"{max(err_ours):.1e}", f"{t_plan:.2f} (planning)", f"{t_ours:.1f} (planning and builds included)",
+        f"{c_ours:.1f}", f"{loop_wall / t_ours:.0f}, {loop_cpu / c_ours:.0f}")
+    same = np.array_equal(ds2["final-sync-error"].values, ours)
+    row(f"N = {N_ROBOTS}, K x T", n, "the same study on dask, LocalCluster of 2 workers (started before the clock)",
+        f"the same numbers: {same}", f"{max(err_ours):.1e}", "", f"{t_dask:.1f}", "", f"{loop_wall / t_dask:.0f}")
     row(f"N = {N_ROBOTS}, K x T", n, "JiTCDDE loop, one compiled model (K, T control parameters)",
         "step_on_discontinuities, min_step 1e-16, rtol = atol = 1e-10", f"{max(err_j):.1e}", f"{compile_s:.2f}",
-        f"{t_loop:.0f} (extrapolated from {len(pick)} points, {t_j:.1f} s)", f"{t_loop / t_ours:.0f}")
+        f"{loop_wall:.0f} (extrapolated from {pick.size} points)", f"{loop_cpu:.0f}", "1")
     return plan
 
 
@@ -143,7 +179,20 @@ def dask_bench(row, q0, step=0.05, n_gains=20):
                        ("dask1", "dask, LocalCluster 1 worker"), ("dask2", "dask, LocalCluster 2 workers")):
         note = f"cluster start {timings['start' + key[-1]]:.1f} s, not counted" if key.startswith("dask") else ""
         row(label, f"{plan.n_points} / {n_chunks}", f"{timings[key]:.2f}", f"{base / timings[key]:.2f}", note)
+    import casadi as ca
+
+    from teleop_analysis.sim.study import _job
+
+    t0 = time.perf_counter()
+    jobs = [_job(plan, g)[0] for g in plan.groups]
+    build = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for j in jobs:
+        ca.Function.deserialize(j.text)
+    rebuild = time.perf_counter() - t0
     overhead = (timings["dask1"] - timings["local1"]) / n_chunks
-    row("per-task overhead, dask 1 worker vs local 1 thread", "", f"{overhead * 1e3:.1f} ms per chunk", "",
-        f"{plan.chunk} points per chunk; the same numbers on every engine: {same}")
+    row("overhead, dask 1 worker vs local 1 thread", "", f"{overhead * 1e3:.1f} ms per chunk", "",
+        f"{plan.chunk} points per chunk, {len(jobs)} jobs ({sum(len(j.text) for j in jobs) / 2**20:.0f} MiB "
+        f"serialised, rebuilt on a worker in {rebuild:.2f} s; built here in {build:.1f} s); the same numbers on "
+        f"every engine: {same}")
     return timings

@@ -36,7 +36,8 @@ def test_a_local_sweep_writes_netcdf_that_xarray_reads(tmp_path, capsys):
     (["--grid", "defaults.delay=-1:1:3"], "--grid defaults.delay=-1: defaults.delay must be a finite number >= 0"),
     (["--grid", "defaults.gain=1:2:2", "--scheduler", "tcp://127.0.0.1:8786"], "--scheduler names a Dask scheduler"),
     (["--grid", "defaults.gain=1:2:2", "--out", "x.csv"], "the results are netCDF"),
-], ids=["empty", "unknown-key", "rejected-value", "scheduler-without-dask", "not-netcdf"])
+    (["--grid", "defaults.gain=1:2:2", "--timeout", "5"], "--timeout bounds the wait for a Dask cluster"),
+], ids=["empty", "unknown-key", "rejected-value", "scheduler-without-dask", "not-netcdf", "timeout-without-dask"])
 def test_bad_sweeps_end_in_one_line_before_any_run(args, match, tmp_path, capsys):
     argv = ["sweep", *SETS, "--metric", "final-sync-error", "--out", str(tmp_path / "s.nc"), *args]
     assert main(argv) == 2
@@ -51,6 +52,6 @@ def test_the_dask_engine_on_a_local_cluster_writes_the_same_file(tmp_path, capsy
     local, remote = tmp_path / "local.nc", tmp_path / "dask.nc"
     base = ["sweep", *SETS, *GRID, "--metric", "final-sync-error"]
     assert main([*base, "--out", str(local)]) == 0
-    assert main([*base, "--engine", "dask", "--workers", "2", "--out", str(remote)]) == 0
+    assert main([*base, "--engine", "dask", "--workers", "2", "--timeout", "120", "--out", str(remote)]) == 0
     assert "engine dask" in capsys.readouterr().out
     assert remote.read_bytes() == local.read_bytes()  # the same numbers, the same attributes: the same bytes

@@ -48,7 +48,7 @@ def test_the_registry_names_each_engine_and_refuses_unknown_ones():
     assert engine_names() == ("local", "dask")
     assert all(issubclass(cls, Engine) and cls.name == name for name, cls in ENGINES.items())
     assert not LocalEngine.distributed and DaskEngine.distributed
-    assert isinstance(resolve_engine(None), LocalEngine) and resolve_engine("local", threads=1).threads == 1
+    assert isinstance(resolve_engine(None), LocalEngine) and resolve_engine("local", threads=2).threads == 2
     with pytest.raises(ValueError, match=r"engine must be one of \('local', 'dask'\), not 'spark'"):
         resolve_engine("spark")
     with pytest.raises(ValueError, match=r"engine 'local' has no option\(s\) \['workers'\]; its options: \['threads'\]"):

@@ -70,3 +70,6 @@ def test_dp8_refuses_what_it_cannot_do():
     net = load_network(overrides=["simulation.horizon=1.0", "defaults.delay=0.1"])
     with pytest.raises(ValueError, match=r"method 'dp8' needs every delay to be at least two steps"):
         simulate(net, Settings.from_mapping(net.simulation, method="dp8", step=0.1))  # h * rate = 4: stable
+    ode = load_network(overrides=["simulation.horizon=1.0", "defaults.delay=0.0"])
+    with pytest.raises(ValueError, match=r"'dp8' reads delayed values at stored stages: it needs a delayed coupling"):
+        simulate(ode, Settings.from_mapping(ode.simulation, method="dp8", step=0.01))

@@ -59,7 +59,10 @@ def add_parser(sub) -> None:
                    help="with --engine dask: a running scheduler (tcp://host:8786); without, a LocalCluster here")
     p.add_argument("--workers", type=int, default=2,
                    help="with --engine dask and no --scheduler: worker processes of the local cluster (default 2)")
-    p.add_argument("--threads", type=int, default=2, help="with --engine local: casadi map threads (default 2)")
+    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                   help="with --engine dask: stop with an error when no chunk finishes for this long (default: wait)")
+    p.add_argument("--threads", type=int, default=1,
+                   help="with --engine local: casadi map threads (default 1; for both cores use --engine dask)")
     p.add_argument("--out", type=Path, required=True, help="the netCDF file to write (e.g. sweep.nc)")
     p.add_argument("--restart", action="store_true",
                    help="ignore the chunks an interrupted run of this sweep left in OUT.partial/ and start over")
@@ -73,8 +76,10 @@ def run(args: argparse.Namespace) -> int:
     if args.scheduler is not None and args.engine != "dask":
         raise ValueError("--scheduler names a Dask scheduler: use it with --engine dask")
     if args.engine == "dask":
-        options = {"scheduler": args.scheduler, "workers": args.workers}
+        options = {"scheduler": args.scheduler, "workers": args.workers, "timeout": args.timeout}
     else:
+        if args.timeout is not None:
+            raise ValueError("--timeout bounds the wait for a Dask cluster: use it with --engine dask")
         options = {"threads": args.threads}
     from ..engines import resolve_engine
 
@@ -84,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     progress = sys.stderr.isatty()
     axes = parse_grid(args.grid)
-    plan = plan_study(args.scenario, axes, args.metric, args.overrides)
+    plan = plan_study(args.scenario, axes, args.metric, args.overrides, progress=progress)
     where = args.scenario or "the Section V scenario of the paper"
     print(f"sweeping {where}: {plan.n_points} points ({' x '.join(str(n) for n in plan.shape)}), "
           f"{plan.info['plans']} plan(s), {plan.info['time_scaled_plans']} time-scaled; engine {engine}")

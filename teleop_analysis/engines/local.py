@@ -17,10 +17,12 @@ class LocalEngine(Engine):
     Parameters
     ----------
     threads : int
-        Threads of casadi's map (>= 1; the machines this project targets have 2 cores).
+        Threads of casadi's ``"thread"`` map (>= 1). Default 1: on the 2-core machines this project is measured on
+        the thread map gave no speed-up (0.39 s for a chunk on 2 threads, 0.40 s on 1, benchmarks/README.md);
+        for both cores use the ``dask`` engine with 2 workers (1.8x).
     """
 
-    threads: int = 2
+    threads: int = 1
 
     name: ClassVar[str] = "local"
     summary: ClassVar[str] = "in this process: each chunk one casadi map call over threads (the default)"

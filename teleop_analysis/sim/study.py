@@ -227,7 +227,7 @@ class StudyPlan:
 
 
 def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: Sequence[str],
-               overrides: Sequence[str] = (), chunk: int | None = None) -> StudyPlan:
+               overrides: Sequence[str] = (), chunk: int | None = None, progress: bool = False) -> StudyPlan:
     """Check a study and work out its runs, before running anything.
 
     Parameters
@@ -242,6 +242,8 @@ def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: S
         ``key=value`` overrides applied to every point (``--set``); a key may not also be an axis.
     chunk : int, optional
         Points per chunk (one task of the engine); default from the number of points and the outputs' size.
+    progress : bool
+        Show a progress bar while every point's network is built (when the axes do not compose).
 
     Returns
     -------
@@ -306,7 +308,7 @@ def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: S
     n_points = int(np.prod(shape))
     composed = _compose(axes, probes, base, settings, build, shape)
     if composed is None:
-        composed = _build_all(axes, build, shape)
+        composed = _build_all(axes, build, shape, progress)
         how = "every point's network built from the scenario"
     else:
         how = "axes composed (disjoint gains, states and delays), checked on built networks at a few points"
@@ -502,11 +504,15 @@ def _compose(axes, probes, base, settings, build, shape):
     return [0] * n, gains, delays, states, {0: base}
 
 
-def _build_all(axes, build, shape):
+def _build_all(axes, build, shape, progress=False):
     """Every point's network built in full (when the axes do not compose)."""
     n = int(np.prod(shape))
     keys, nets, structures, rows = {}, {}, [], []
-    for i in range(n):
+    points = range(n)
+    if progress:
+        from tqdm import tqdm
+        points = tqdm(points, desc="building the points' networks", unit="point")
+    for i in points:
         idx = np.unravel_index(i, shape)
         pairs = [(a.key, a.values[j]) for a, j in zip(axes, idx)]
         try:
@@ -663,11 +669,9 @@ class _Post:
 
     metrics: tuple
     context: MetricContext
-    n_rows: int  # output rows per column: 2 per node (+ the formation's heading on the unicycle level)
-    heading: bool
+    heading: bool  # the last output row is the formation's heading (the unicycle level)
     h: float  # the plan's coarse step in its own (reference) time, s
-    n_end: int  # the plan's last coarse point at the group's reference horizon
-    structure: Graph | None
+    structure: Graph | None  # the graph, for the metrics that read it (spectral abscissa)
     horizon: float  # the real horizon, s
 
     def __call__(self, chunk, outputs):
@@ -723,8 +727,7 @@ def _job(plan: StudyPlan, g: _Group):
     mask = np.concatenate([np.ones(n_dirs, dtype=bool), anchored])  # the model's gains: anchors > 0 only
     structure = g.network.graph if graph_metric else None
     if not simulate:
-        post = _Post(plan.metrics, _context(g.network, g.settings, None), 0, False, 1.0, 0, structure,
-                     g.settings.horizon)
+        post = _Post(plan.metrics, _context(g.network, g.settings, None), False, 1.0, structure, g.settings.horizon)
         job, P_of = Job(None, post=post, name="graph"), None
     else:
         model = network_model(g.network, g.settings.level)
@@ -751,8 +754,7 @@ def _job(plan: StudyPlan, g: _Group):
 
         fun = ca.Function("point", [x0, p, *extra], [ca.vertcat(*rows)], jit_options(g.settings))
         context = _context(g.network, g.settings, sp)
-        post = _Post(plan.metrics, context, outs.shape[0] + heading, heading, sp.h, n_t - 1, structure,
-                     plan.settings.horizon)
+        post = _Post(plan.metrics, context, heading, sp.h, structure, plan.settings.horizon)
         job = Job(fun, post=post, name="study", pre=pre)
         P_of = mask
 

@@ -107,12 +107,16 @@ class DP8(Method):
         Raises
         ------
         ValueError
-            If a delay is a single step (the substeps read the step after the delayed one).
+            If no coupling is delayed, or a delay is a single step (the substeps read the step after the delayed
+            one).
 
         Notes
         -----
         The method of steps for eqs. (25)-(27) of Palafox & Spong and its unicycle network (1), (4), (13)-(20).
         """
+        if not grid.groups:
+            raise ValueError("settings.method = 'dp8' reads delayed values at stored stages: it needs a delayed "
+                             "coupling (a network with every delay 0 is an ODE: use rk4 or gauss2)")
         if any(m < 2 for m, _ in grid.groups):
             raise ValueError(f"settings.step = {grid.h} s: method 'dp8' needs every delay to be at least two steps")
         return build_stages(model, grid, generated, settings, self)
