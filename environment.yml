@@ -23,6 +23,9 @@ dependencies:
   - cvxpy>=1.5
   - clarabel>=0.9
   - python-flint>=0.6
+  - dask>=2024.1
+  - xarray>=2023.1
+  - netcdf4>=1.6
   # dev
   - pytest>=7.4
   - pytest-xdist>=3.3

@@ -11,7 +11,7 @@ import pytest
 from teleop_analysis.model.manufactured import manufactured_network
 from teleop_analysis.scenario import (ExpressionDelay, Network, PacketLossChannel, TableDelay, TraceDelay,
                                       load_network, paper_graph)
-from teleop_analysis.sim import Settings, Varying, simulate, sweep
+from teleop_analysis.sim import Settings, Varying, sensitivity, simulate, sweep
 from teleop_analysis.sim.exact_switching import linear_exact_switching
 
 SINE = ExpressionDelay("0.5 + 0.45*sin(5*t)")  # T' reaches 2.25: t - T(t) runs backwards for a while
@@ -148,8 +148,13 @@ def test_a_method_for_constant_delays_refuses_a_varying_one_naming_the_method_th
         simulate(net, Settings(horizon=1.0, step=0.01, method="rk4"))
     res = simulate(net, Settings(horizon=1.0, step=0.01))
     assert res.method == "varying" and "time-varying delays (expression)" in res.info["method_chosen"]
-    with pytest.raises(ValueError, match=r"method 'varying' has no batched form"):
+    # The message names no method for constant delays as the way out: none of them runs this network.
+    with pytest.raises(ValueError, match=r"method 'varying' has no batched form \(no whole-horizon casadi graph\), "
+                                         r"and no method that has one integrates time-varying delays \(expression\), "
+                                         r"so nothing runs this network to sweep; teleop_analysis\.sim\.simulate"):
         sweep(net, Settings(horizon=1.0, step=0.01))
+    with pytest.raises(ValueError, match=r"nothing runs this network for sensitivities"):
+        sensitivity(net, Settings(horizon=1.0, step=0.01))
 
 
 def test_a_delay_shorter_than_the_step_refines_the_mesh_and_a_vanishing_one_is_refused():

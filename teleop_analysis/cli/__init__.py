@@ -3,7 +3,8 @@
 Commands: ``verify`` (the claims ledger), ``report`` (ledger, figures, notebooks, page), ``simulate`` and
 ``figures`` (a scenario's run and Figs. 5-8), ``stability`` (characteristic roots), ``certify`` (the
 spectral abscissa proved in ball arithmetic, with a certificate file), ``lk-certificate`` (Lyapunov-Krasovskii
-certificates by LMI, checked in exact arithmetic). A new command is one module
+certificates by LMI, checked in exact arithmetic), ``sweep`` (a scenario over a grid of its keys, measured by
+named metrics, on this machine or a Dask cluster). A new command is one module
 here with ``add_parser(subparsers)`` (which sets ``func``) and one entry in `COMMANDS`.
 
 Errors a user can cause (an unknown claim id, a bad value, a file that cannot be read or written) end with one
@@ -16,11 +17,11 @@ import argparse
 import sys
 from typing import Sequence
 
-from . import certify, figures, lk_certificate, report, simulate, stability, verify
+from . import certify, figures, lk_certificate, report, simulate, stability, sweep, verify
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS = (verify, report, simulate, figures, stability, certify, lk_certificate)
+COMMANDS = (verify, report, simulate, figures, stability, certify, lk_certificate, sweep)
 """The command modules, in the order ``--help`` lists them."""
 
 

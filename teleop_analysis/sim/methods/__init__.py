@@ -7,7 +7,10 @@ name           method
 ``gauss2``     `Gauss2`: 2-stage Gauss-Legendre collocation, implicit, A-stable, order 4
 ``expo``       `Expo`: exponential integrator exact on the stiff undelayed part, order 4 (linear level)
 ``expo-graded`` `ExpoGraded`: exponential Lagrange steps of degree q on a mesh graded after each breakpoint,
-               order q + 1 to q + 2, the fastest for the linear network at tight accuracy (linear level)
+               order q + 1 to q + 2, the fastest for the linear network at tight accuracy (linear level;
+               gains at run time: sweeps and sensitivities)
+``dp8``        `DP8`: explicit Runge-Kutta of order 8 (12 stages) reading delayed values at stored stages, steps
+               across a kink of the potential as substeps; the fastest for the unicycle network at tight accuracy
 ``varying``    `Varying`: RK4 on a mesh through every tracked breakpoint, cubic Hermite dense past: time-varying
                delays of every kind (`teleop_analysis.scenario.channels`), both levels, order 4
 ``auto``       the rule `Auto` below, not a method: it picks one of the above for the network and grid
@@ -26,7 +29,9 @@ methods that run the model's level and integrate constant delays, keep their gai
 order whose stability holds with a margin, ``h * rate <= min(stability_limit, stiffness_switch)`` for an
 explicit method (``rate`` the fastest node's, 1/s); an A-stable method (``stability_limit = inf``) always
 qualifies. With the methods above: ``rk4`` while ``h * rate <= 2`` (the default switch, below RK4's 2.785 for a
-margin), ``gauss2`` beyond. The exponential methods are never picked: their gains are fixed when built.
+margin), ``gauss2`` beyond. ``expo`` is never picked (its gains are fixed when built), and ``expo-graded`` comes
+after ``gauss2``, which always qualifies: ask for it by name (it is the fastest at tight accuracy on the linear
+level, and takes the gains at run time, so sweeps and sensitivities work with it too).
 
 Adding a method is one new module and one entry in `METHODS`::
 
@@ -59,15 +64,16 @@ from .expo import Expo
 from .expo_graded import ExpoGraded, GradedPlan
 from .gauss2 import Gauss2
 from .rk4 import RK4, RK4_STABILITY_LIMIT
+from .stages import DP8
 from .uniform import UniformPlan, UniformStepMethod
 from .varying import Varying, VaryingPlan
 
 __all__ = ["METHODS", "RULES", "Method", "Plan", "UniformStepMethod", "UniformPlan", "GradedPlan", "RK4", "Gauss2",
-           "Expo", "ExpoGraded", "Varying", "VaryingPlan", "Auto", "RK4_STABILITY_LIMIT", "method_names", "resolve",
-           "require", "require_delay_kinds", "delay_kinds_of"]
+           "Expo", "ExpoGraded", "DP8", "Varying", "VaryingPlan", "Auto", "RK4_STABILITY_LIMIT", "method_names",
+           "resolve", "require", "require_delay_kinds", "delay_kinds_of"]
 
 METHODS: dict[str, type[Method]] = {"rk4": RK4, "gauss2": Gauss2, "expo": Expo, "expo-graded": ExpoGraded,
-                                    "varying": Varying}
+                                    "dp8": DP8, "varying": Varying}
 """Every simulation method by name, in the order the ``auto`` rule prefers them."""
 
 
@@ -273,7 +279,7 @@ def require_delay_kinds(method: Method, model) -> None:
                      f"{' or '.join(others) or 'no registered method'}")
 
 
-def require(method: Method, capability: str, purpose: str) -> None:
+def require(method: Method, capability: str, purpose: str, model=None) -> None:
     """Refuse a `method` that lacks `capability` for `purpose`, naming the methods that have it.
 
     Parameters
@@ -285,6 +291,8 @@ def require(method: Method, capability: str, purpose: str) -> None:
         derivative with respect to the gains (sensitivities).
     purpose : str
         What the caller does, for the message (``"to sweep gains"``).
+    model : teleop_analysis.model.dde.DelayedNetworkModel, optional
+        The network: the methods the message names must also integrate its kinds of delays.
 
     Raises
     ------
@@ -301,5 +309,11 @@ def require(method: Method, capability: str, purpose: str) -> None:
         reason = _WHAT["batch"][0]
     if ok(type(method)):
         return
-    others = [name for name, cls in METHODS.items() if ok(cls)]
+    kinds = delay_kinds_of(model) if model is not None else {"constant"}
+    others = [name for name, cls in METHODS.items() if ok(cls) and kinds <= set(cls.delay_kinds)]
+    if not others:
+        varying = ", ".join(sorted(kinds - {"constant"}))
+        raise ValueError(f"settings.method: method {method.name!r} {reason}, and no method that has one integrates "
+                         f"time-varying delays ({varying}), so nothing runs this network {purpose}; "
+                         "teleop_analysis.sim.simulate runs it one point at a time")
     raise ValueError(f"settings.method: method {method.name!r} {reason}; {purpose}, use {' or '.join(others)}")

@@ -170,6 +170,24 @@ class Method:
 
         return generate(model, grid)
 
+    def for_points(self, plan: "Plan", parameters) -> "Method":
+        """The method to run the gains of every row of `parameters` with: this one, unless its build depends on them.
+
+        Parameters
+        ----------
+        plan : Plan
+            The plan built for the network's own gains.
+        parameters : ndarray, shape (n_points, n_p)
+            The gains of a sweep (1/s).
+
+        Returns
+        -------
+        Method
+            ``self`` here; a method whose built functions are designed for the gains (the graded mesh of
+            ``expo-graded``) returns one designed for all of them, and `teleop_analysis.sim.sweep` builds its plan.
+        """
+        return self
+
     def build(self, model, grid, generated, settings) -> "Plan":
         """Build the method's casadi functions for `model` on `grid`.
 
@@ -267,3 +285,22 @@ class Plan:
             Keep every `stride`-th grid point in ``states``.
         """
         raise NotImplementedError(f"method {self.method.name!r} has no whole-horizon casadi graph")
+
+    def sweep_function(self, stride: int = 1):
+        """What a sweep maps: ``(run, pre)``, ``run(x0, p, *extra)`` and the computation of ``extra`` (or None).
+
+        Parameters
+        ----------
+        stride : int
+            As for `horizon_function`.
+
+        Returns
+        -------
+        run : casadi.Function
+            `horizon_function` here (no extra inputs); a plan may take per-point data computed outside the
+            graph instead (the graded weights, each distinct value once per chunk).
+        pre : callable or None
+            ``pre(chunk) -> tuple of ndarray``: the extra inputs of a `teleop_analysis.engines.Chunk` whose second
+            input is the gains (``n_p x n``), computed where the chunk runs; picklable. None here.
+        """
+        return self.horizon_function(stride), None
