@@ -7,6 +7,8 @@ The vocabulary a user types is available from the package root::
     net = ta.load_network(overrides=["defaults.delay=0.3"])   # the Sec. V scenario, one value changed
     res = ta.simulate(net, ta.Settings(horizon=20.0))
     spec = ta.rightmost_roots(ta.paper_graph(3))             # characteristic roots of (25)-(27)
+    plan = ta.plan_study(None, ta.parse_grid(["defaults.gain=5:15:11"]), ["spectral-abscissa"])
+    ds = ta.run_study(plan)                                   # an xarray Dataset over the grid
 
 The names are loaded when first used (PEP 562), so ``import teleop_analysis`` is cheap and importing one floor
 never loads the ones above it. Floors, lowest first (a floor never imports a higher one; ``tests/test_layers.py``
@@ -30,6 +32,7 @@ _EXPORTS = {
     "TableDelay": "scenario", "PacketLossChannel": "scenario", "TraceDelay": "scenario", "Forcing": "scenario",
     "simulate": "sim", "Settings": "sim", "Results": "sim", "sweep": "sim", "SweepResults": "sim",
     "sensitivity": "sim", "Sensitivity": "sim", "METHODS": "sim", "SimulationDivergedError": "sim",
+    "GridAxis": "sim.study", "parse_grid": "sim.study", "plan_study": "sim.study", "run_study": "sim.study",
     "rightmost_roots": "spectrum", "spectral_abscissa": "spectrum", "stability_chart": "spectrum",
     "collect": "derivations",
 }

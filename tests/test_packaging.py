@@ -69,3 +69,27 @@ def test_the_root_exports_the_vocabulary_and_loads_it_lazily():
     code = "import sys, teleop_analysis; print(sorted(m for m in ('casadi', 'sympy', 'numpy') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]", f"import teleop_analysis loaded {out.strip()}: the root must stay light"
+
+
+def _ticked(cell: str) -> list[str]:
+    return [part for m in re.findall(r"`([^`]+)`", cell) for part in re.split(r",\s*", m)]
+
+
+def test_every_path_the_readme_names_exists():
+    """Full paths anywhere in the README, and the bare file names of the tour, name files of this checkout."""
+    text = (ROOT / "README.md").read_text()
+    outputs = ("build/", "certificates/", "gain-delay.nc")  # what the commands write, not the checkout
+    pathlike = re.compile(r"[\w.-]+(/[\w.-]*)+|[\w-]+\.(py|toml|md|yml|ipynb)")
+    missing = []
+    for name in {p for m in re.findall(r"`([^`\s]+)`", text) for p in re.split(r",", m)}:
+        if "/" in name and pathlike.fullmatch(name) and not name.startswith(outputs) and "://" not in name:
+            if not ((ROOT / name).exists() or (ROOT / "teleop_analysis" / name).exists()):
+                missing.append(name)
+    tour = text.split("## A tour of the folders", 1)[1].split("\n## ", 1)[0]
+    for row in re.findall(r"^\| (.+?) \| (.+) \|$", tour, flags=re.M)[2:]:
+        where = [ROOT / p.split(" ")[0] for p in _ticked(row[0])]
+        bases = [p if p.is_dir() else (p.parent if p.exists() else ROOT / "teleop_analysis") for p in where]
+        for name in _ticked(row[1]):
+            if re.fullmatch(r"[\w-]+\.(py|toml)", name) and not any(list(b.rglob(name)) for b in bases):
+                missing.append(f"{name} (tour row {row[0]})")
+    assert not missing, f"README names files that do not exist: {sorted(missing)}"
