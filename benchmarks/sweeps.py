@@ -62,83 +62,98 @@ def _sync(graph, q):
     return float(np.sqrt(sum(np.sum((q[graph.index(e.a)] - q[graph.index(e.b)]) ** 2) for e in graph.edges)))
 
 
-def sweep_bench(row, q0, step=0.05, subset=40):
-    """The 10^4-point (K, T) study against the JiTCDDE loop; prints rows with `row`.
+def sweep_bench(row, q0, steps=(0.05, 0.1), subset=40):
+    """The 10^4-point (K, T) study against the JiTCDDE loop, at each of `steps`; prints rows with `row`.
 
-    The JiTCDDE subset is timed twice, before and after our study, each point's time the faster of the two (the
-    benchmarks' best-of rule), in wall and in CPU time (CPU time is less affected by other jobs on the machine).
+    For each step, the JiTCDDE subset is integrated to the same final times as ours and timed twice, before and
+    after our study, each point's time the faster of the two (the benchmarks' best-of rule), in wall and in CPU
+    time (CPU time is less affected by other jobs on the machine). The last step's study runs on Dask too.
     """
     import distributed
 
     pick = np.unique(np.linspace(0, GAINS.size * DELAYS.size - 1, subset).round().astype(int))
     dde, compile_s = jitcdde_sweep_setup(N_ROBOTS, float(DELAYS.max()))
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "bench.toml"
-        path.write_text(scenario_text(N_ROBOTS, q0, step))
-        axes = [GridAxis("defaults.gain", tuple(GAINS)), GridAxis("defaults.delay", tuple(DELAYS))]
-        plan = plan_study(path, axes, ["final-sync-error"])
-        t_f = np.full((GAINS.size, DELAYS.size), np.nan)
-        for g in plan.groups:  # each point's last grid point, as the study will report it
-            per_step = g.alpha * g.settings.step
-            for pt, hs in zip(g.points, per_step):
-                a, b = np.unravel_index(int(pt), t_f.shape)
-                t_f[a, b] = math.ceil(T_END / hs - 1e-9) * hs
-        jit_wall, jit_cpu = np.full(pick.size, np.inf), np.full(pick.size, np.inf)
-        jit_vals = {}
+    axes = [GridAxis("defaults.gain", tuple(GAINS)), GridAxis("defaults.delay", tuple(DELAYS))]
+    rows, peer = [], None
+    for k_step, step in enumerate(steps):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "bench.toml"
+            path.write_text(scenario_text(N_ROBOTS, q0, step))
+            plan = plan_study(path, axes, ["final-sync-error"])
+            t_f = np.full((GAINS.size, DELAYS.size), np.nan)
+            for g in plan.groups:  # each point's last grid point, as the study will report it
+                per_step = g.alpha * g.settings.step
+                for pt, hs in zip(g.points, per_step):
+                    a, b = np.unravel_index(int(pt), t_f.shape)
+                    t_f[a, b] = math.ceil(T_END / hs - 1e-9) * hs
+            jit_wall, jit_cpu = np.full(pick.size, np.inf), np.full(pick.size, np.inf)
+            jit_vals = {}
 
-        def peer_pass():
-            for k, i in enumerate(pick):
-                a, b = np.unravel_index(i, t_f.shape)
-                w0, c0 = time.perf_counter(), time.process_time()
-                jit_vals[int(i)] = jitcdde_sweep_point(dde, q0, GAINS[a], DELAYS[b], t_f[a, b])
-                jit_wall[k] = min(jit_wall[k], time.perf_counter() - w0)
-                jit_cpu[k] = min(jit_cpu[k], time.process_time() - c0)
+            def peer_pass():
+                for k, i in enumerate(pick):
+                    a, b = np.unravel_index(i, t_f.shape)
+                    w0, c0 = time.perf_counter(), time.process_time()
+                    jit_vals[int(i)] = jitcdde_sweep_point(dde, q0, GAINS[a], DELAYS[b], t_f[a, b])
+                    jit_wall[k] = min(jit_wall[k], time.perf_counter() - w0)
+                    jit_cpu[k] = min(jit_cpu[k], time.process_time() - c0)
 
-        peer_pass()
-        w0, c0 = time.perf_counter(), time.process_time()
-        plan = plan_study(path, axes, ["final-sync-error"])
-        t_plan = time.perf_counter() - w0
-        ds = run_study(plan, LocalEngine(threads=1))
-        t_ours, c_ours = time.perf_counter() - w0, time.process_time() - c0
-        peer_pass()
-        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                           dashboard_address=None, silence_logs=logging.ERROR)
-        try:
-            w0 = time.perf_counter()
-            plan2 = plan_study(path, axes, ["final-sync-error"])
-            ds2 = run_study(plan2, DaskEngine(scheduler=cluster.scheduler_address, timeout=600))
-            t_dask = time.perf_counter() - w0
-        finally:
-            cluster.close()
-    ours = ds["final-sync-error"].values
-    assert np.allclose(ds["final_time"].values, t_f, rtol=0, atol=1e-12)
-    steps = {}
-    for g in plan.groups:
-        per = int(round(g.network.graph.delays()[0] / g.settings.step))
-        for pt in g.points:
-            steps[int(pt)] = per
-    err_ours, err_j = [], []
-    for i in pick:
-        a, b = np.unravel_index(i, ours.shape)
-        graph = paper_graph(N_ROBOTS, GAINS[a], DELAYS[b])
-        exact = _exact_sync(graph, q0, t_f[a, b], steps[int(i)])
-        err_ours.append(abs(ours[a, b] - exact))
-        err_j.append(abs(_sync(graph, jit_vals[int(i)]) - exact))
-    n = ours.size
-    loop_wall, loop_cpu = jit_wall.mean() * n, jit_cpu.mean() * n
+            peer_pass()
+            w0, c0 = time.perf_counter(), time.process_time()
+            plan = plan_study(path, axes, ["final-sync-error"])
+            t_plan = time.perf_counter() - w0
+            ds = run_study(plan, LocalEngine(threads=1))
+            t_ours, c_ours = time.perf_counter() - w0, time.process_time() - c0
+            peer_pass()
+            t_dask = ds2 = None
+            if k_step == len(steps) - 1:
+                cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                                   host="127.0.0.1", dashboard_address=None,
+                                                   silence_logs=logging.ERROR)
+                try:
+                    w0 = time.perf_counter()
+                    plan2 = plan_study(path, axes, ["final-sync-error"])
+                    ds2 = run_study(plan2, DaskEngine(scheduler=cluster.scheduler_address, timeout=600))
+                    t_dask = time.perf_counter() - w0
+                finally:
+                    cluster.close()
+        ours = ds["final-sync-error"].values
+        assert np.allclose(ds["final_time"].values, t_f, rtol=0, atol=1e-12)
+        per_delay = {}
+        for g in plan.groups:
+            per = int(round(g.network.graph.delays()[0] / g.settings.step))
+            for pt in g.points:
+                per_delay[int(pt)] = per
+        err_ours, err_j = [], []
+        for i in pick:
+            a, b = np.unravel_index(i, ours.shape)
+            graph = paper_graph(N_ROBOTS, GAINS[a], DELAYS[b])
+            exact = _exact_sync(graph, q0, t_f[a, b], per_delay[int(i)])
+            err_ours.append(abs(ours[a, b] - exact))
+            err_j.append(abs(_sync(graph, jit_vals[int(i)]) - exact))
+        n = ours.size
+        loop_wall, loop_cpu = jit_wall.mean() * n, jit_cpu.mean() * n
+        peer = (max(err_j), loop_wall, loop_cpu) if peer is None else (max(peer[0], max(err_j)),
+                                                                         min(peer[1], loop_wall),
+                                                                         min(peer[2], loop_cpu))
+        rows.append((step, plan.info["plans"], max(err_ours), t_plan, t_ours, c_ours, t_dask,
+                     None if ds2 is None else np.array_equal(ds2["final-sync-error"].values, ours)))
+    err_j, loop_wall, loop_cpu = peer
     row("sweep", "points", "solver", "settings", "max metric error (subset)", "setup (s)", "wall (s)", "CPU (s)",
         "JiTCDDE loop / this (wall, CPU)")
     row(*["---"] * 9)
-    row(f"N = {N_ROBOTS}, K x T", n, "teleop-analysis study (ours), local engine, 1 process",
-        f"expo-graded, step {step} s at the band's longest delay, {plan.info['plans']} time-scaled plans",
-        f"{max(err_ours):.1e}", f"{t_plan:.2f} (planning)", f"{t_ours:.1f} (planning and builds included)",
-        f"{c_ours:.1f}", f"{loop_wall / t_ours:.0f}, {loop_cpu / c_ours:.0f}")
-    same = np.array_equal(ds2["final-sync-error"].values, ours)
-    row(f"N = {N_ROBOTS}, K x T", n, "the same study on dask, LocalCluster of 2 workers (started before the clock)",
-        f"the same numbers: {same}", f"{max(err_ours):.1e}", "", f"{t_dask:.1f}", "", f"{loop_wall / t_dask:.0f}")
-    row(f"N = {N_ROBOTS}, K x T", n, "JiTCDDE loop, one compiled model (K, T control parameters)",
-        "step_on_discontinuities, min_step 1e-16, rtol = atol = 1e-10", f"{max(err_j):.1e}", f"{compile_s:.2f}",
-        f"{loop_wall:.0f} (extrapolated from {pick.size} points)", f"{loop_cpu:.0f}", "1")
+    for step, plans, err, t_plan, t_ours, c_ours, t_dask, same in rows:
+        row(f"N = {N_ROBOTS}, K x T", GAINS.size * DELAYS.size, "teleop-analysis study (ours), local engine, 1 process",
+            f"expo-graded, step {step} s at the band's longest delay, {plans} time-scaled plans",
+            f"{err:.1e}", f"{t_plan:.2f} (planning)", f"{t_ours:.1f} (planning and builds included)",
+            f"{c_ours:.1f}", f"{loop_wall / t_ours:.0f}, {loop_cpu / c_ours:.0f}")
+        if t_dask is not None:
+            row(f"N = {N_ROBOTS}, K x T", GAINS.size * DELAYS.size,
+                "the same study on dask, LocalCluster of 2 workers (started before the clock)",
+                f"step {step} s; the same numbers: {same}", f"{err:.1e}", "", f"{t_dask:.1f}", "",
+                f"{loop_wall / t_dask:.0f}")
+    row(f"N = {N_ROBOTS}, K x T", GAINS.size * DELAYS.size, "JiTCDDE loop, one compiled model (K, T control parameters)",
+        "step_on_discontinuities, min_step 1e-16, rtol = atol = 1e-10", f"{err_j:.1e}", f"{compile_s:.2f}",
+        f"{loop_wall:.0f} (extrapolated from {pick.size} points, fastest of the passes)", f"{loop_cpu:.0f}", "1")
     return plan
 
 
