@@ -177,6 +177,22 @@ def _esc(text: str) -> str:
     return html.escape(text)
 
 
+def test_every_certificate_of_the_ledger_is_read_and_named_with_its_own_rechecker(report):
+    """Ball-arithmetic and Lyapunov-Krasovskii certificates alike: what each proves, and the script that re-checks it."""
+    text = report["index"].read_text(encoding="utf-8")
+    certified = [c for c in report["ledger"] if c.certificate]
+    assert {c.method.value for c in certified} >= {"ball-arithmetic", "exact-rational"}
+    for claim in certified:
+        block = re.search(rf'id="claim-[^"]+">\s*<h3><code>{re.escape(claim.id)}</code>(.*?)</article>', text, re.S)
+        line = block.group(1)
+        assert f'<a href="{claim.certificate}">' in line and "unreadable" not in line, (claim.id, line[-400:])
+        if claim.method.value == "exact-rational":
+            assert "proved: " in line and "teleop_analysis/lk/recheck.py" in line, claim.id
+        else:
+            assert "teleop_analysis.certify.recheck" in line, claim.id
+    assert str(report["out"]) not in text  # the page names files relative to itself: the same bytes in any folder
+
+
 def test_a_certified_claim_shows_its_method_and_the_certificate_interval(tmp_path):
     """A ball-arithmetic claim links its certificate under the report folder and shows the proven interval."""
     from teleop_analysis.certify.paper import certificate_path, write_report_certificates

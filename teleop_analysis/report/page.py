@@ -443,25 +443,43 @@ def _ledger_section(ledger: Ledger, outdir: Path | None = None) -> str:
 
 
 def _method_line(c: Claim, outdir: Path | None) -> str:
-    """The proof method and, for a certificate written under the report folder, its link and proven interval."""
+    """The proof method and, for a certificate written under the report folder, its link, what it proves and how
+    to re-check it."""
     if c.method is None:
         return ""
     text = f"<p><strong>Method:</strong> {html.escape(c.method.value)}"
     if c.certificate:
         path = (outdir / c.certificate) if outdir is not None else None
         if path is not None and path.is_file():
-            from ..certify.certificate import read_certificate, summary
-
-            try:
-                proven = summary(read_certificate(path))
-            except (ValueError, KeyError) as exc:
-                proven = f"unreadable: {exc}"
+            proven, recheck = _certificate_summary(path)
             text += (f'; certificate <a href="{html.escape(c.certificate)}"><code>{html.escape(c.certificate)}</code>'
-                     f"</a> ({html.escape(proven)}; re-check it with <code>python -m "
-                     "teleop_analysis.certify.recheck</code>, which needs only python-flint)")
+                     f"</a> ({html.escape(proven)}; re-check it with {recheck})")
         else:
             text += f"; certificate <code>{html.escape(c.certificate)}</code>"
     return text + "</p>"
+
+
+def _certificate_summary(path: Path) -> tuple[str, str]:
+    """What a certificate file proves, in one line, and its independent re-checker (HTML), by the file's format."""
+    import json
+
+    from ..certify import certificate as ball
+    from ..lk import certificate as lk
+
+    try:
+        fmt = json.loads(path.read_text(encoding="utf-8")).get("format")
+    except (ValueError, AttributeError):
+        fmt = None
+    if fmt == lk.FORMAT:
+        doc = lk.read_certificate(path)
+        verdict = "proved" if doc.get("proved") else "NOT proved"
+        return (f"{verdict}: {doc['statement']}",
+                "<code>python teleop_analysis/lk/recheck.py</code>, which needs only the standard library and sympy")
+    try:
+        proven = ball.summary(ball.read_certificate(path))
+    except (ValueError, KeyError):
+        proven = f"unreadable: {path.name} is neither a ball-arithmetic nor a Lyapunov-Krasovskii certificate"
+    return proven, "<code>python -m teleop_analysis.certify.recheck</code>, which needs only python-flint"
 
 
 def _claim_block(c: Claim, printed: dict, outdir: Path | None = None) -> str:
