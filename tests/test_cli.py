@@ -76,3 +76,13 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["--version"])
     assert exc.value.code == 0 and capsys.readouterr().out.startswith("teleop-analysis ")
+
+
+def test_the_report_gives_its_processes_one_blas_thread_and_keeps_a_value_the_user_set():
+    from teleop_analysis.cli.report import BLAS_THREADS, one_blas_thread
+
+    env = {"OPENBLAS_NUM_THREADS": "4", "PATH": "/bin"}
+    added = one_blas_thread(env)
+    assert set(added) == set(BLAS_THREADS) - {"OPENBLAS_NUM_THREADS"} and set(added.values()) == {"1"}
+    assert env["OPENBLAS_NUM_THREADS"] == "4" and all(env[v] == "1" for v in added)
+    assert one_blas_thread(env) == {}  # a second call changes nothing

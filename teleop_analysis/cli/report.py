@@ -12,7 +12,10 @@ from ..cache import ENV
 from ..files import write_text
 from .verify import DEFAULT_OUT
 
-__all__ = ["add_parser", "report_section5", "build", "INCOMPLETE"]
+__all__ = ["add_parser", "report_section5", "build", "INCOMPLETE", "BLAS_THREADS", "one_blas_thread"]
+
+BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+"""The variables that set the threads of numpy's BLAS, each set to 1 for the report's processes."""
 
 INCOMPLETE = "INCOMPLETE"
 """The marker file a report folder holds while its page is not written yet."""
@@ -65,6 +68,24 @@ def report_section5(outdir: Path, animation: bool = True) -> list[Path]:
     return files
 
 
+def one_blas_thread(environ) -> dict:
+    """Set each of `BLAS_THREADS` to ``"1"`` in `environ` where it is not set; return what was set.
+
+    Parameters
+    ----------
+    environ : MutableMapping
+        ``os.environ`` (inherited by the report's worker processes and notebook kernels).
+
+    Returns
+    -------
+    dict
+        The variables this call set.
+    """
+    added = {var: "1" for var in BLAS_THREADS if var not in environ}
+    environ.update(added)
+    return added
+
+
 def notebook_folder(given: Path | None) -> Path:
     """The folder of notebooks the report executes: `given`, else the source checkout's ``notebooks/``.
 
@@ -108,6 +129,10 @@ def run(args: argparse.Namespace) -> int:
                        "every part is done.\n", "report marker")
     (out / "index.html").unlink(missing_ok=True)
     os.environ.setdefault(ENV, str((out / ".cache").resolve()))  # shared by the workers and notebook kernels
+    # One BLAS thread per process: the report already runs `--jobs` processes (and their notebook kernels) at
+    # once, and threaded BLAS inside each oversubscribed the cores (notebook 07: 17.6 s -> 7.3 s on 2 cores); the
+    # numbers then do not depend on the machine's core count either. A value the user set is kept.
+    one_blas_thread(os.environ)
 
     notebooks = [] if args.skip_notebooks else sorted(notebook_folder(args.notebooks).glob("*.ipynb"))
     print(f"[1/2] claims ledger, figures, the Section V run and {len(notebooks)} notebooks ({args.jobs} processes)",
