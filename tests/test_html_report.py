@@ -206,3 +206,25 @@ def test_a_certified_claim_shows_its_method_and_the_certificate_interval(tmp_pat
     assert '<a href="certificates/paper-network.json">' in text
     assert "spectral abscissa in [-0.119389653572, -0.119389653569] 1/s" in text
     assert check_page(page) == []
+
+
+def test_printed_text_split_over_kernel_messages_renders_as_one_output():
+    """The same cell returns one stream output or several, run to run: merged, the page is the same bytes."""
+    from teleop_analysis.report.page import coalesce_streams
+
+    def stream(name, text):
+        return nbformat.v4.new_output("stream", name=name, text=text)
+
+    nb = nbformat.v4.new_notebook()
+    split = nbformat.v4.new_code_cell("print('a'); print('b')")
+    split.outputs = [stream("stdout", "a\n"), stream("stdout", "b\n"), stream("stderr", "w\n"),
+                     nbformat.v4.new_output("execute_result", data={"text/plain": "1"}, execution_count=1),
+                     stream("stdout", "c\n")]
+    whole = nbformat.v4.new_code_cell("print('a'); print('b')")
+    whole.outputs = [stream("stdout", "a\nb\n"), stream("stderr", "w\n"),
+                     nbformat.v4.new_output("execute_result", data={"text/plain": "1"}, execution_count=1),
+                     stream("stdout", "c\n")]
+    nb.cells = [split, nbformat.v4.new_markdown_cell("text")]
+    coalesce_streams(nb)
+    assert nb.cells[0].outputs == whole.outputs  # stdout merged; stderr, results and later text kept apart
+    assert "outputs" not in nb.cells[1]

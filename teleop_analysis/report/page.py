@@ -40,6 +40,7 @@ __all__ = [
     "printed_equations",
     "dependency_versions",
     "render_notebook",
+    "coalesce_streams",
     "render_notebooks",
     "render_failure",
     "write_index",
@@ -178,6 +179,7 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) ->
         error = _one_line(exc)
     finally:
         nb.cells.pop(0)
+        coalesce_streams(nb)
         for cell in nb.cells:  # number the notebook's own cells from 1, as a reader's Jupyter would
             if cell.get("execution_count"):
                 cell.execution_count -= 1
@@ -192,6 +194,30 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) ->
     target = outdir / f"{path.stem}.html"
     write_text(target, _export_notebook(nb, path.stem), "rendered notebook")
     return NotebookPage(path, target, time.perf_counter() - start, error)
+
+
+def coalesce_streams(nb) -> None:
+    """Merge each cell's consecutive stream outputs of one name (stdout, stderr) into one output, in place.
+
+    A kernel sends printed text in as many messages as its flushes happened to make, so the same cell can come back
+    as one stream output or as several, run to run; merged, the rendered page is the same bytes every time.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        An executed notebook.
+    """
+    for cell in nb.cells:
+        merged = []
+        for output in cell.get("outputs", []):
+            last = merged[-1] if merged else None
+            if (output.get("output_type") == "stream" and last is not None
+                    and last.get("output_type") == "stream" and last.get("name") == output.get("name")):
+                last["text"] = last["text"] + output["text"]
+            else:
+                merged.append(output)
+        if "outputs" in cell:
+            cell["outputs"] = merged
 
 
 def render_notebooks(paths: Sequence[Path | str], outdir: Path | str, workers: int = 2, timeout: int = 600,
