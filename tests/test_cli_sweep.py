@@ -39,8 +39,11 @@ def test_a_local_sweep_writes_netcdf_that_xarray_reads(tmp_path, capsys):
     (["--grid", "defaults.gain=1:2:2", "--timeout", "5"], "--timeout bounds the wait for a Dask cluster"),
     (["--grid", "defaults.gain=1:2:2", "--set", 'defaults.delay="0.5 + 0.1*sin(t)"'],
      "a sweep needs constant delays, but the link f -> m has a time-varying delay (expression), as do"),
+    (["--grid", "defaults.gain=1:2:100000001"], "NUM = 100,000,001 values on one axis, more than the 100,000"),
+    (["--grid", "defaults.gain=1:2:100000", "--grid", "defaults.delay=0.1:1:100000"],
+     "--grid: 10,000,000,000 points (100000 x 100000) of"),
 ], ids=["empty", "unknown-key", "rejected-value", "scheduler-without-dask", "not-netcdf", "timeout-without-dask",
-        "time-varying-delay"])
+        "time-varying-delay", "axis-too-long", "grid-beyond-memory"])
 def test_bad_sweeps_end_in_one_line_before_any_run(args, match, tmp_path, capsys):
     argv = ["sweep", *SETS, "--metric", "final-sync-error", "--out", str(tmp_path / "s.nc"), *args]
     assert main(argv) == 2
@@ -58,3 +61,19 @@ def test_the_dask_engine_on_a_local_cluster_writes_the_same_file(tmp_path, capsy
     assert main([*base, "--engine", "dask", "--workers", "2", "--timeout", "120", "--out", str(remote)]) == 0
     assert "engine dask" in capsys.readouterr().out
     assert remote.read_bytes() == local.read_bytes()  # the same numbers, the same attributes: the same bytes
+
+
+def test_an_out_that_cannot_be_written_fails_before_any_run_and_a_foreign_checkpoint_is_refused(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    argv = ["sweep", *SETS, "--grid", "defaults.gain=1:2:2", "--metric", "final-sync-error", "--out"]
+    assert main([*argv, str(blocker / "s.nc")]) == 2
+    captured = capsys.readouterr()
+    assert f"--out {blocker / 's.nc'}: {blocker} is a file, not a folder" in captured.err
+    assert "sweeping" not in captured.out  # refused before planning
+    partial = tmp_path / "s.nc.partial"
+    partial.mkdir()
+    (partial / "manifest.json").write_text("{not json")
+    assert main([*argv, str(tmp_path / "s.nc")]) == 2
+    assert "holds the chunks of another study" in capsys.readouterr().err
+    assert not (tmp_path / "s.nc").exists()

@@ -82,10 +82,12 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError("--timeout bounds the wait for a Dask cluster: use it with --engine dask")
         options = {"threads": args.threads}
     from ..engines import resolve_engine
+    from ..files import check_output_path
 
     engine = resolve_engine(args.engine, **options)
     if args.out.suffix != ".nc":
         raise ValueError(f"--out {args.out}: the results are netCDF; give a file ending in .nc")
+    check_output_path(args.out, "--out")  # before planning: a bad --out fails at once, not after the runs
     start = time.perf_counter()
     progress = sys.stderr.isatty()
     axes = parse_grid(args.grid)

@@ -20,7 +20,7 @@ from ..codegen import casadi_function, numpy_function
 from ..model.dde import DelayedNetworkModel
 
 __all__ = ["Grid", "Generated", "make_grid", "generate", "choose_step", "stiffness_rate", "divides",
-           "MAX_INTERVAL_STEPS", "check_memory"]
+           "MAX_INTERVAL_STEPS", "check_memory", "available_memory", "size_text"]
 
 MAX_INTERVAL_STEPS = 1_000_000
 """The most steps one delay interval may have: each interval is one casadi graph of that many chained steps."""
@@ -173,15 +173,21 @@ def check_memory(n_states: int, n_saved: int, settings) -> None:
     after an allocation traceback.
     """
     need = 4 * 8 * n_states * n_saved
-    available = _available_memory()
+    available = available_memory()
     if need > available:
         raise ValueError(f"settings.horizon = {settings.horizon:g} s: the run would save {n_saved:,} points of "
                          f"{n_states} states, about {_size(need)} of results, more than the {_size(available)} of "
                          "memory available; raise settings.save_every, shorten the horizon, or lengthen the step")
 
 
-def _available_memory() -> int:
-    """Bytes of memory available to this process now (``MemAvailable`` of ``/proc/meminfo``, else all of it)."""
+def available_memory() -> int:
+    """Bytes of memory available to this process now (``MemAvailable`` of ``/proc/meminfo``, else all of it).
+
+    Returns
+    -------
+    int
+        Bytes; what `check_memory` and a study's plan compare their estimates with.
+    """
     try:
         with open("/proc/meminfo") as fh:
             for line in fh:
@@ -192,6 +198,21 @@ def _available_memory() -> int:
     import os
 
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def size_text(n: float) -> str:
+    """A byte count as text with a binary unit (``"10.9 TiB"``).
+
+    Parameters
+    ----------
+    n : float
+        Bytes.
+
+    Returns
+    -------
+    str
+    """
+    return _size(n)
 
 
 def _size(n: float) -> str:

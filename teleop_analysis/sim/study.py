@@ -41,12 +41,13 @@ from typing import Sequence
 
 import numpy as np
 
+from ..files import OutputError
 from ..scenario.channels import delay_kind
 from ..scenario.errors import ScenarioError
 from ..scenario.graph import Edge, Graph
 from ..scenario.loader import DEFAULT_SCENARIO, apply_overrides, network_from_dict, parse_overrides, read_scenario_text
 from ..scenario.network import Network
-from .grid import choose_step, divides
+from .grid import available_memory, choose_step, divides, size_text
 from .inputs import network_state
 from .metrics import MetricContext, Trajectory, resolve_metric
 from .settings import Settings
@@ -58,6 +59,9 @@ BAND_RATIO = 1.25
 
 _CHECKED_POINTS = 6  # full builds that check a composed grid (the corners first, then seeded random points)
 _CHUNK_BYTES = 64 * 2**20  # outputs of one chunk kept under this size
+
+MAX_AXIS_VALUES = 100_000
+"""Most values of one axis: each value's network is built and checked once while planning (a few ms each)."""
 
 
 @dataclass(frozen=True)
@@ -92,7 +96,7 @@ class GridAxis:
         ------
         ValueError
             If the text is not ``KEY=START:STOP:NUM``, a number is not finite, or ``NUM`` is not a whole number
-            >= 1 (an empty axis), or ``NUM = 1`` with ``START != STOP``.
+            from 1 (an empty axis) to `MAX_AXIS_VALUES`, or ``NUM = 1`` with ``START != STOP``.
         """
         key, sep, spec = text.partition("=")
         key = key.strip()
@@ -111,6 +115,9 @@ class GridAxis:
             raise ValueError(f"--grid {text!r}: START and STOP must be finite")
         if num < 1:
             raise ValueError(f"--grid {key}: the axis is empty (NUM = {num}); give NUM >= 1")
+        if num > MAX_AXIS_VALUES:
+            raise ValueError(f"--grid {key}: NUM = {num:,} values on one axis, more than the {MAX_AXIS_VALUES:,} a "
+                             "study plans (each value's network is built and checked once): split the study")
         if num == 1 and start != stop:
             raise ValueError(f"--grid {key}: NUM = 1 takes one value, so START must equal STOP")
         return cls(key, tuple(float(v) for v in np.linspace(start, stop, num)))
@@ -292,17 +299,19 @@ def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: S
         raise ValueError(f"scenario: {exc}") from None
     settings = _settings(base, "the scenario")
     _require_constant_delays(base, "the scenario")
-    probes = []  # per axis, per value: the network with that value alone
-    for a in axes:
-        row = []
-        for v in a.values:
-            try:
-                net = build([(a.key, v)])
-            except ScenarioError as exc:
-                raise ValueError(f"--grid {a.key}={v:g}: {exc}") from None
-            _require_constant_delays(net, f"--grid {a.key}={v:g}")
-            row.append((net, _settings(net, f"--grid {a.key}={v:g}")))
-        probes.append(row)
+    _check_study_memory(base, settings, axes, metrics)
+    values = [(k, a, v) for k, a in enumerate(axes) for v in a.values]
+    if progress and len(values) > 100:
+        from tqdm import tqdm
+        values = tqdm(values, desc="checking every axis value", unit="value")
+    probes = [[] for _ in axes]  # per axis, per value: the network with that value alone
+    for k, a, v in values:
+        try:
+            net = build([(a.key, v)])
+        except ScenarioError as exc:
+            raise ValueError(f"--grid {a.key}={v:g}: {exc}") from None
+        _require_constant_delays(net, f"--grid {a.key}={v:g}")
+        probes[k].append((net, _settings(net, f"--grid {a.key}={v:g}")))
     level = settings.level
     sig0 = _signature(base, settings)
     if any(_signature(n, s)[0] != sig0[0] for row in probes for n, s in row if s.level != level):
@@ -438,6 +447,20 @@ def _settings(net: Network, where: str) -> Settings:
     except ValueError as exc:
         raise ValueError(f"{where}: {exc}") from None
     return s
+
+
+def _check_study_memory(net: Network, settings: Settings, axes, metrics) -> None:
+    """Refuse a grid whose per-point numbers (gains, delays, states, results) would not fit in memory."""
+    n_points = math.prod(len(a.values) for a in axes)
+    g = net.graph
+    per_point = (2 * sum(len(g.neighbours(k)) for k in g.names) + len(g.anchors)
+                 + network_state(net, settings.level).size + len(metrics) + 1)
+    need = 4 * 8 * n_points * per_point  # the composed arrays, their groups, the results and the dataset
+    available = available_memory()
+    if need > available:
+        raise ValueError(f"--grid: {n_points:,} points ({' x '.join(str(len(a.values)) for a in axes)}) of "
+                         f"{per_point} numbers each need about {size_text(need)}, more than the "
+                         f"{size_text(available)} of memory available: use fewer values, or split the study")
 
 
 def _require_constant_delays(net: Network, where: str) -> None:
@@ -830,14 +853,21 @@ class _Checkpoint:
     def load(self, resume: bool) -> dict:
         manifest = self.dir / "manifest.json"
         if self.dir.exists() and manifest.exists():
-            old = json.loads(manifest.read_text()).get("fingerprint")
+            try:
+                old = json.loads(manifest.read_text()).get("fingerprint")
+            except (ValueError, AttributeError, OSError):
+                old = None  # unreadable: not this study's
             if old != self.fingerprint:
                 raise ValueError(f"{self.dir} holds the chunks of another study (a different scenario, grid, metric "
                                  "or version): remove it, or write to another --out")
             if not resume:
                 self.remove()
-        self.dir.mkdir(parents=True, exist_ok=True)
-        _atomic_write(manifest, json.dumps({"fingerprint": self.fingerprint}).encode())
+        try:
+            self.dir.mkdir(parents=True, exist_ok=True)
+            _atomic_write(manifest, json.dumps({"fingerprint": self.fingerprint}).encode())
+        except OSError as exc:
+            raise OutputError(f"--out: cannot write the folder of finished chunks {self.dir} "
+                              f"({exc.strerror or exc}); write to another --out") from None
         done = {}
         for f in sorted(self.dir.glob("chunk-*.npz")):
             with np.load(f, allow_pickle=False) as z:
