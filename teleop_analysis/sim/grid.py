@@ -187,6 +187,10 @@ def available_memory() -> int:
     -------
     int
         Bytes; what `check_memory` and a study's plan compare their estimates with.
+
+    Notes
+    -----
+    For the memory checks before runs and studies of eqs. (25)-(27) of Palafox & Spong.
     """
     try:
         with open("/proc/meminfo") as fh:
@@ -211,6 +215,10 @@ def size_text(n: float) -> str:
     Returns
     -------
     str
+
+    Notes
+    -----
+    For the messages of the memory checks before runs and studies of eqs. (25)-(27) of Palafox & Spong.
     """
     return _size(n)
 
