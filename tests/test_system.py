@@ -44,12 +44,12 @@ def test_bad_system_files_name_the_field(text, match):
 
 
 def test_system_file_errors_name_the_file(tmp_path):
-    with pytest.raises(ScenarioError, match="does not exist"):
+    with pytest.raises(ScenarioError, match=r"system file .*none\.toml does not exist"):
         load_system(tmp_path / "none.toml")
     (tmp_path / "bin.toml").write_bytes(b"\xff\xfe\x00")
     with pytest.raises(ScenarioError, match=r"bin\.toml is not a text file"):
         load_system(tmp_path / "bin.toml")
-    with pytest.raises(ScenarioError, match="is a folder"):
+    with pytest.raises(ScenarioError, match=r"system file .* is a folder"):
         load_system(tmp_path)
 
 

@@ -33,13 +33,15 @@ DEFAULT_SCENARIO = Path(__file__).parent / "paper_section5.toml"
 """The paper's Section V scenario, shipped with the package: the default of every command."""
 
 
-def read_scenario_text(path: str | Path) -> str:
+def read_scenario_text(path: str | Path, what: str = "scenario file") -> str:
     """The text of the scenario file `path`, with one clear error for every way reading it can fail.
 
     Parameters
     ----------
     path : str or Path
         The file.
+    what : str
+        What the file is, for the messages (``"system file"`` for `teleop_analysis.scenario.system`).
 
     Returns
     -------
@@ -53,17 +55,17 @@ def read_scenario_text(path: str | Path) -> str:
     """
     path = Path(path)
     if not path.exists():
-        raise ScenarioError(f"scenario file {path} does not exist")
+        raise ScenarioError(f"{what} {path} does not exist")
     if path.is_dir():
-        raise ScenarioError(f"scenario file {path} is a folder, not a TOML file")
+        raise ScenarioError(f"{what} {path} is a folder, not a TOML file")
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise ScenarioError(f"scenario file {path} cannot be read: {exc.strerror or exc}") from None
+        raise ScenarioError(f"{what} {path} cannot be read: {exc.strerror or exc}") from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError:
-        raise ScenarioError(f"scenario file {path} is not a text file (not UTF-8): give a TOML scenario") from None
+        raise ScenarioError(f"{what} {path} is not a text file (not UTF-8): give a TOML file") from None
 
 
 def load_network(path: str | Path | None = None, overrides: Sequence[str] = ()) -> Network:

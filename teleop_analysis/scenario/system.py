@@ -269,7 +269,7 @@ def load_system(path: str | Path) -> LinearDelaySystem:
         If the file is missing, a folder, not text, not TOML, or a value breaks a rule.
     """
     path = Path(path)
-    return system_from_text(read_scenario_text(path), str(path))
+    return system_from_text(read_scenario_text(path, "system file"), str(path))
 
 
 def _matrix(rows: Any, where: str, n: int | None = None) -> tuple:
