@@ -115,6 +115,8 @@ def test_cli_simulate_then_figures_from_the_saved_run(tmp_path, capsys):
     assert main(["simulate", "--set", "simulation.horizon=6.0", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "saved" in text and out.is_file() and (tmp_path / "run.free.npz").is_file()
+    # 6 s is before the master moves: the potential's error never goes; said in words, never as "nan"
+    assert "potential error gone   not within the horizon (6 s)" in text and "nan" not in text
     saved = Results.load(out)
     assert saved.overrides == ("simulation.horizon=6.0",) and saved.times[-1] == pytest.approx(6.0)
     assert main(["figures", str(out), "--out", str(tmp_path / "figs")]) == 0

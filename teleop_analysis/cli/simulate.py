@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 import time
 from pathlib import Path
@@ -70,6 +71,10 @@ def run(args: argparse.Namespace) -> int:
         else:
             print(f"  {'reflected error peak':<22} {m.peak_excess:.3f} m at t = {m.peak_time:.2f} s, "
                   f"half-maximum window [{m.window[0]:.2f}, {m.window[1]:.2f}] s")
-            print(f"  {'potential error gone':<22} from t = {m.regain_time:.2f} s")
+            if math.isnan(m.regain_time):
+                print(f"  {'potential error gone':<22} not within the horizon ({run.results.times[-1]:g} s): it is "
+                      "still there at the end of the run")
+            else:
+                print(f"  {'potential error gone':<22} from t = {m.regain_time:.2f} s")
     print(f"  {'total time':<22} {time.perf_counter() - start:.1f} s")
     return 0
