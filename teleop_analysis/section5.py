@@ -348,7 +348,7 @@ def metrics(run: Section5Run, free: Section5Run) -> Section5Metrics:
     Raises
     ------
     ValueError
-        If the two runs are not on the same time grid.
+        If the two runs are not on the same time grid, or the run ends before `SETTLE_TIME`.
 
     Notes
     -----
@@ -359,6 +359,9 @@ def metrics(run: Section5Run, free: Section5Run) -> Section5Metrics:
     t = run.times
     if free.times.shape != t.shape or not np.allclose(free.times, t, rtol=0, atol=1e-12):
         raise ValueError("free: the free-motion run must share the run's time grid")
+    if t[-1] < SETTLE_TIME:
+        raise ValueError(f"the run ends at t = {t[-1]:g} s, before the {SETTLE_TIME:g} s the metrics leave for the "
+                         "start to settle (SETTLE_TIME): give a longer simulation.horizon")
     late = t >= SETTLE_TIME
     excess = run.sync_error - free.sync_error
     i_peak = int(np.argmax(np.where(late, excess, -np.inf)))

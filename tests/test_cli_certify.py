@@ -54,7 +54,9 @@ def test_a_failed_proof_exits_1_with_its_reason(capsys):
     (["--roots", "0"], "--roots must be >= 1"),
     (["--delay-range", "5:1"], "0 <= LO < HI"),
     (["--delay-range", "1"], "LO:HI"),
-    (["--system", "missing.toml"], "missing.toml"),
+    (["--system", "missing.toml"], "system file missing.toml does not exist"),
+    (["--set", 'defaults.delay="0.5 + 0.1*sin(t)"'],
+     "is time-varying (expression); a characteristic function (and so a certificate) needs constant delays"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, match, capsys):
     assert main(["certify", *argv]) == 2

@@ -108,3 +108,10 @@ def test_scenario_given_twice_is_refused(tmp_path, capsys):
 def test_out_that_is_a_folder_is_one_line(classic, tmp_path, capsys):
     assert main(["lk-certificate", "--system", str(classic), "--out", str(tmp_path)]) == 2
     assert "is a folder" in capsys.readouterr().err
+
+
+def test_a_time_varying_delay_is_refused_in_one_line(capsys):
+    assert main(["lk-certificate", "--set", 'defaults.delay="0.5 + 0.1*sin(t)"']) == 2
+    err = capsys.readouterr().err
+    assert "is time-varying (expression); a Lyapunov-Krasovskii certificate of this kind needs constant delays" in err
+    assert len(err.strip().splitlines()) == 1

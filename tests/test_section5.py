@@ -230,3 +230,13 @@ def test_two_robots_sent_to_one_place_rest_where_their_pulls_balance_the_potenti
     assert sep[True].min() > r
     # s_0 e^{-K t} = 3.7e-5 m at 3 s
     assert sep[False][-1] < 1e-4
+
+
+def test_metrics_of_a_run_shorter_than_the_settling_time_say_so():
+    from teleop_analysis.section5 import SETTLE_TIME, metrics, run_scenario
+
+    short = ["simulation.horizon=3.0"]
+    run, free = run_scenario(None, short), run_scenario(None, [*short, "potential.enabled=false"])
+    with pytest.raises(ValueError, match=rf"the run ends at t = 3 s, before the {SETTLE_TIME:g} s the metrics leave "
+                                         r"for the start to settle \(SETTLE_TIME\): give a longer simulation\.horizon"):
+        metrics(run, free)

@@ -528,6 +528,8 @@ def _graph_system(graph) -> LinearDelaySystem:
     """One coordinate of (25)-(27) on `graph` at its numbers (the substitution is the slow part: once per graph)."""
     from ..model.linear_network import linear_network_model
 
+    graph.require_constant("a characteristic function (and so a certificate)")
+
     return linear_network_model(graph).delay_system()
 
 

@@ -51,7 +51,14 @@ def network_system(graph: Graph) -> LinearDelaySystem:
     -----
     From `LinearNetworkModel.coordinate_matrices`: the Jacobians of the sympy right-hand sides of eqs. (25)-(27),
     so no matrix is typed twice. ``network_system(g).merged() == linear_network_model(g).delay_system()``.
+
+    Raises
+    ------
+    ValueError
+        If a delay of `graph` varies in time (the certificates are for constant delays; the functional under a
+        time-varying delay is in `teleop_analysis.model.lyapunov_varying`).
     """
+    graph.require_constant("a Lyapunov-Krasovskii certificate of this kind")
     model = linear_network_model(graph)
     values = _exact_values(model)
     a0, delayed = model.coordinate_matrices()
