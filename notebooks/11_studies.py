@@ -104,7 +104,7 @@ separated = gap * t20 > 4.0  # the next root's share below about e^-4 ~ 2 % at 2
 deviation = np.abs(measured / alpha - 1.0)
 share = np.exp(-gap * t20)  # the next root's weight at 20 s against the rightmost root's, up to its amplitude
 fig, ax = plt.subplots(figsize=(4.5, 3.0))
-ax.semilogy((gap * t20)[separated], deviation[separated], "o", label="measured / α - 1,  g t > 4")
+ax.semilogy((gap * t20)[separated], deviation[separated], "o", label="|measured / α - 1|,  g t > 4")
 ax.semilogy((gap * t20)[~separated], deviation[~separated], "x", color="C3", label="the same,  g t <= 4")
 gt = np.linspace(0.0, float((gap * t20).max()), 200)
 ax.semilogy(gt, np.exp(-gt), color="0.4", lw=0.9, label="e^(-g t): the next root's share")
