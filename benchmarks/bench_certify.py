@@ -37,21 +37,9 @@ from teleop_analysis.model.linear_network import linear_network_model
 from teleop_analysis.scenario.graph import paper_graph
 from teleop_analysis.scenario.system import LinearDelaySystem
 from teleop_analysis.spectrum import rightmost_roots
+from timing import best_of
 
 ROWS: list[str] = []
-
-
-def _best(fn, repeat=3, limit=2.0):
-    """``(seconds, result)``: the fastest of `repeat` calls (one call if it takes more than `limit` s)."""
-    best, out = None, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        dt = time.perf_counter() - t0
-        best = dt if best is None else min(best, dt)
-        if dt > limit:
-            break
-    return best, out
 
 
 def _row(case, t_float, t_cert, extra):
@@ -67,9 +55,9 @@ def _point(case, graph, reduce=True):
     t0 = time.perf_counter()
     certify_abscissa(graph, reduce=reduce)
     t_cold = time.perf_counter() - t0
-    t_float, _ = _best(lambda: rightmost_roots(graph, n_roots=8, reduce=reduce))
-    t_cert, cert = _best(lambda: certify_abscissa(graph, reduce=reduce), limit=10.0)
-    t_check, _ = _best(lambda: recheck.check(abscissa_document(cert)), limit=10.0)
+    t_float, _ = best_of(lambda: rightmost_roots(graph, n_roots=8, reduce=reduce))
+    t_cert, cert = best_of(lambda: certify_abscissa(graph, reduce=reduce), limit=10.0)
+    t_check, _ = best_of(lambda: recheck.check(abscissa_document(cert)), limit=10.0)
     extra = (f"[{exact_text(cert.lower)}, {exact_text(cert.upper)}] 1/s, width {float(cert.width):.0e}; disc radius "
              f"{float(cert.enclosures[0].radius):.1e}; {cert.winding.pieces} contour pieces; {cert.method} of "
              f"{cert.reduction.reduced.n} states; re-check {t_check:.2g} s; first call {t_cold:.2g} s")
@@ -103,9 +91,9 @@ def main() -> None:
     base = paper_graph(3, 1.0, 1.0)
     red = reduce_identical(base).reduced
     edges = [Fraction(i) for i in range(101)]
-    t_float, _ = _best(lambda: _float_samples(red, edges), repeat=1)
-    t_cert, stair = _best(lambda: certify_delay_range(base, tau=(0, 100), cells=100, margin="1/20"), repeat=1)
-    t_check, _ = _best(lambda: recheck.check(range_document(stair)), repeat=1)
+    t_float, _ = best_of(lambda: _float_samples(red, edges), repeat=1)
+    t_cert, stair = best_of(lambda: certify_delay_range(base, tau=(0, 100), cells=100, margin="1/20"), repeat=1)
+    t_check, _ = best_of(lambda: recheck.check(range_document(stair)), repeat=1)
     gaps = [float(c.upper - c.lower) / -float(c.upper) for c in stair.cells if c.lower is not None]
     extra = (f"{len(stair.cells)} cells, {len(stair.undecided())} undecided; every root Re s < "
              f"{float(max(c.upper for c in stair.cells)):.4g} 1/s; relative gap (u - l) / |u| median "
@@ -118,10 +106,10 @@ def main() -> None:
 
     e = [Fraction(x) for x in DELAY_RANGE_EDGES]
     red10 = reduce_identical(ledger_base).reduced
-    t_float, _ = _best(lambda: _float_samples(red10, e), repeat=1)
-    t_cert, rng = _best(lambda: certify_delay_range(ledger_base, tau=(0, 10), cells=DELAY_RANGE_EDGES,
-                                                    margin="1/10"))
-    t_check, _ = _best(lambda: recheck.check(range_document(rng)))
+    t_float, _ = best_of(lambda: _float_samples(red10, e), repeat=1)
+    t_cert, rng = best_of(lambda: certify_delay_range(ledger_base, tau=(0, 10), cells=DELAY_RANGE_EDGES,
+                                                      margin="1/10"))
+    t_check, _ = best_of(lambda: recheck.check(range_document(rng)))
     extra = (f"{len(rng.cells)} cells, every root Re s < {float(max(c.upper for c in rng.cells)):.4g} 1/s for every "
              f"T in [0, 10] s; re-check {t_check:.2g} s")
     _row("delay range T in [0, 10] s at K = 10 1/s (the ledger's)", t_float, t_cert, extra)

@@ -45,6 +45,8 @@ if ARGS is not None and ARGS.threads > 0:
 
 import numpy as np  # noqa: E402
 
+from timing import best_of  # noqa: E402
+
 from teleop_analysis.scenario import paper_graph  # noqa: E402
 from teleop_analysis.spectrum import (generator_matrix, pade_closed_loop, reduce_identical_leaves,  # noqa: E402
                                       rightmost_roots, stability_chart, system_from_graph)
@@ -52,23 +54,14 @@ from teleop_analysis.spectrum import (generator_matrix, pade_closed_loop, reduce
 K, T = 10.0, 0.5
 
 
-def _time(fn, repeat=3):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
 def one_evaluation(n: int) -> list[str]:
     """Time one spectral abscissa on Fig. 4 with N = n, three ways."""
     g = paper_graph(n, K, T)
-    t_ours, ours = _time(lambda: rightmost_roots(g, n_roots=2))
-    t_full, full = _time(lambda: rightmost_roots(g, n_roots=2, reduce=False), repeat=1)
+    t_ours, ours = best_of(lambda: rightmost_roots(g, n_roots=2), limit=np.inf)
+    t_full, full = best_of(lambda: rightmost_roots(g, n_roots=2, reduce=False), repeat=1)
     reduced = reduce_identical_leaves(g)
     pade_closed_loop(reduced, 2)  # warm up: import python-control outside the timing
-    t_pade, poles = _time(lambda: pade_closed_loop(reduced, 10).poles())
+    t_pade, poles = best_of(lambda: pade_closed_loop(reduced, 10).poles(), limit=np.inf)
     ref = rightmost_roots(reduced, n_roots=2, order=60).abscissa
     pade_abscissa = float(np.max(poles.real))
     rows = [

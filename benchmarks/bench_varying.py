@@ -36,6 +36,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 
+from timing import best_of  # noqa: E402
 from teleop_analysis.model.dde import network_model  # noqa: E402
 from teleop_analysis.scenario import ExpressionDelay, Network, paper_graph  # noqa: E402
 from teleop_analysis.sim import Settings, build_plan, simulate, stiffness_rate  # noqa: E402
@@ -56,19 +57,6 @@ def _start(n_robots):
     return q0
 
 
-def _best(fn, repeat=3, limit=2.0):
-    """``(seconds, result)``: the fastest of `repeat` calls (one if a call takes more than `limit` s)."""
-    best, out = None, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        dt = time.perf_counter() - t0
-        best = dt if best is None else min(best, dt)
-        if dt > limit:
-            break
-    return best, out
-
-
 def _row(*cells):
     print("| " + " | ".join(str(c) for c in cells) + " |", flush=True)
 
@@ -82,7 +70,7 @@ def _ours(net, h, compile_=False):
     plan = build_plan(network_model(net, "linear"), settings)
     plan.prepare()
     setup = time.perf_counter() - t0
-    run, res = _best(lambda: simulate(net, settings))
+    run, res = best_of(lambda: simulate(net, settings))
     values = np.stack([res.outputs[k] for k in res.nodes], 1).reshape(len(res.times), -1)
     return setup, run, values, res.info
 
@@ -165,7 +153,7 @@ def bench(n, targets, jitc_limit, delay_name):
     for tol in ((1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11) if n < 300 else (1e-6, 1e-7, 1e-8, 1e-9)):
         for start in ("stepped", "adjust_diff"):
             t1 = time.perf_counter()
-            run, vals = _best(lambda: _jitcdde_run(dde, q0, times, tol, start, bps), limit=jitc_limit / 10)
+            run, vals = best_of(lambda: _jitcdde_run(dde, q0, times, tol, start, bps), limit=jitc_limit / 10)
             err = float(np.abs(vals - ref[:len(vals)]).max())
             rows.append(("jitcdde", f"JiTCDDE tol {tol:g}, {start}", err, compile_s, run, None))
             if start == "stepped":

@@ -31,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from peers import (JITCDDE_STARTS, ddeint_run, jitcdde_nonlinear, jitcdde_run, jitcdde_setup,  # noqa: E402
                    jitcdde_states, numpy_rk4)
 import sweeps  # noqa: E402
+from timing import best_of  # noqa: E402
 
 from teleop_analysis.scenario import Edge, Graph, Node, paper_graph  # noqa: E402
 from teleop_analysis.model.dde import network_model  # noqa: E402
@@ -45,23 +46,6 @@ from teleop_analysis.sim.inputs import initial_state  # noqa: E402
 
 K, T, T_END, T_ACC = 10.0, 0.5, 100.0, 10.0
 ROWS: list[str] = []
-
-
-def _best(fn, repeat=3, limit=2.0):
-    """``(seconds, result)``: the fastest of `repeat` calls of `fn` (one call if it takes more than `limit` s).
-
-    The same rule for every solver: a single short timing on this shared machine varies by up to 2x (first-call
-    effects, other jobs), the minimum much less.
-    """
-    best, out = None, None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        dt = time.perf_counter() - t0
-        best = dt if best is None else min(best, dt)
-        if dt > limit:
-            break
-    return best, out
 
 
 def _row(*cells):
@@ -117,7 +101,7 @@ def _ours(net, h, method="auto", compile_=False, horizon=T_END, repeat=3):
     plan = build_plan(model, settings)
     plan.prepare()  # every casadi function the run calls, built (and compiled) now
     setup = time.perf_counter() - t0
-    run, res = _best(lambda: simulate(net, settings), repeat)
+    run, res = best_of(lambda: simulate(net, settings), repeat)
     return setup, run, res
 
 
@@ -172,18 +156,18 @@ def linear(sizes, skip_slow):
         hn = h
         while hn * rate > 2.785:
             hn = T / (int(round(T / hn)) * 2)
-        t_acc, (_, vals) = _best(lambda: numpy_rk4(g, q0, T_ACC, hn, int(round(0.05 / hn))))
+        t_acc, (_, vals) = best_of(lambda: numpy_rk4(g, q0, T_ACC, hn, int(round(0.05 / hn))))
         err_np = _err(vals, exact)
         if n >= 300 or skip_slow:
             run_np, note = 10 * t_acc, " (x10)"
         else:
-            run_np, _ = _best(lambda: numpy_rk4(g, q0, T_END, hn, 1000))
+            run_np, _ = best_of(lambda: numpy_rk4(g, q0, T_END, hn, 1000))
             note = ""
         _row(n, "numpy RK4 method of steps", f"h = T/{int(round(T / hn))}", f"{err_np:.1e}", "0",
              f"{run_np:.2f}{note}", f"{run_np / ours:.1f}")
         if n <= 30:
             times = np.arange(len(exact)) * 0.05
-            t_dd, vals = _best(lambda: ddeint_run(g, q0, times))
+            t_dd, vals = best_of(lambda: ddeint_run(g, q0, times))
             _row(n, "ddeint", "default (odeint, interpolated past)", f"{_err(vals, exact):.1e}", "0",
                  f"{10 * t_dd:.2f} (x10)", f"{10 * t_dd / ours:.1f}")
         configs = (("JiTCDDE default", False, None, JITCDDE_STARTS[0]),
@@ -193,7 +177,7 @@ def linear(sizes, skip_slow):
             dde, compile_s = jitcdde_setup(g, do_cse=cse)
             times = np.arange(len(exact)) * 0.05
             long = n >= 300
-            run_j, vals = _best(lambda: jitcdde_run(dde, q0, times if long else np.concatenate([times, [T_END]]),
+            run_j, vals = best_of(lambda: jitcdde_run(dde, q0, times if long else np.concatenate([times, [T_END]]),
                                                     tol, tol, start))
             run_j, note = (10 * run_j, " (x10)") if long else (run_j, "")
             how = "step_on_discontinuities, min_step 1e-16" if start == JITCDDE_STARTS[0] else "adjust_diff past"
@@ -248,7 +232,7 @@ def nonlinear():
         plan = build_plan(network_model(net, "unicycle"), settings)
         plan.prepare()
         setup = time.perf_counter() - t0
-        run, res = _best(lambda: simulate(net, settings), 2)
+        run, res = best_of(lambda: simulate(net, settings), 2)
         stride = max(1, int(round(h / base.step)))
         want = ref[::stride][:len(res.state)]
         err = np.abs(res.state - want)
@@ -268,7 +252,7 @@ def nonlinear():
     for tol, start in ((1e-10, JITCDDE_STARTS[0]), (1e-11, JITCDDE_STARTS[0]), (1e-12, JITCDDE_STARTS[0]),
                        (1e-10, JITCDDE_STARTS[1])):
         dde, compile_s = jitcdde_nonlinear(model, tol, tol)
-        run, vals = _best(lambda: jitcdde_states(dde, initial_state(model), times, tol, tol, start), 2)
+        run, vals = best_of(lambda: jitcdde_states(dde, initial_state(model), times, tol, tol, start), 2)
         err = np.abs(vals - ref[:len(vals)])
         how = "step_on_discontinuities, min_step 1e-16" if start == JITCDDE_STARTS[0] else "adjust_diff past"
         peers.append((f"JiTCDDE rtol = atol = {tol:g}, {how}", float(err.max()), float(err[:n10].max()), compile_s,
