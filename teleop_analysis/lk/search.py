@@ -264,20 +264,10 @@ def max_delay(system: LinearDelaySystem, functional: str | Functional, decay_rat
         totals["solve"] += res[1]
         return res[0]
 
-    at_top = feasible(hi)
-    if at_top:
-        if true_margin is not None and math.isfinite(true_margin):
-            raise SoundnessError(f"{fam.label} is feasible at {hi:.6g} s, above the true delay margin "
-                                 f"{true_margin:.6g} s: the LMI or the spectrum is wrong")
-        lo = hi
-    else:
-        lo = 0.0
-        while hi - lo > rtol * hi:
-            mid = (lo + hi) / 2
-            if feasible(mid):
-                lo = mid
-            else:
-                hi = mid
+    lo, at_top = _bisect(feasible, hi, rtol)
+    if at_top and true_margin is not None and math.isfinite(true_margin):
+        raise SoundnessError(f"{fam.label} is feasible at {hi:.6g} s, above the true delay margin "
+                             f"{true_margin:.6g} s: the LMI or the spectrum is wrong")
     for attempt in range(4):  # the exact check at the bound; step down by rtol if it fails there
         h = lo * (1 - 2 * rtol * attempt)
         if h <= 0:
@@ -358,19 +348,9 @@ def max_decay_rate(system: LinearDelaySystem, functional: str | Functional, rtol
         totals["solve"] += res[1]
         return res[0]
 
-    at_top = feasible(hi)
-    if at_top:
-        if true_rate is not None:
-            raise SoundnessError(f"{fam.label} certifies the rate {hi:.6g} 1/s, above the true rate {true_rate:.6g}")
-        lo = hi
-    else:
-        lo = 0.0
-        while hi - lo > rtol * hi:
-            mid = (lo + hi) / 2
-            if feasible(mid):
-                lo = mid
-            else:
-                hi = mid
+    lo, at_top = _bisect(feasible, hi, rtol)
+    if at_top and true_rate is not None:
+        raise SoundnessError(f"{fam.label} certifies the rate {hi:.6g} 1/s, above the true rate {true_rate:.6g}")
     for attempt in range(4):
         beta = rational_delay(lo * (1 - 2 * rtol * attempt))
         if beta <= 0:
@@ -385,6 +365,24 @@ def max_decay_rate(system: LinearDelaySystem, functional: str | Functional, rtol
 
 
 @lru_cache(maxsize=4096)
+def _bisect(feasible, hi: float, rtol: float) -> tuple[float, bool]:
+    """The largest value in ``[0, hi]`` that the monotone test `feasible` accepts, to relative `rtol`.
+
+    Returns ``(lo, at_top)``: ``at_top`` when `hi` itself passes (then ``lo = hi``); else `lo` passes (or is 0) and
+    a value that fails lies within ``rtol`` (relative) above it.
+    """
+    if feasible(hi):
+        return hi, True
+    lo = 0.0
+    while hi - lo > rtol * hi:
+        mid = (lo + hi) / 2
+        if feasible(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, False
+
+
 def _solve_only(system: LinearDelaySystem, fam: Functional, beta: Fraction, h: Fraction | None,
                 settings: SolverSettings) -> tuple[bool, float]:
     """Solver feasibility (with the margin) at largest delay `h` (None: the system's delays) and rate `beta`."""
