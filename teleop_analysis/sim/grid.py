@@ -20,7 +20,7 @@ from ..codegen import casadi_function, numpy_function
 from ..model.dde import DelayedNetworkModel
 
 __all__ = ["Grid", "Generated", "make_grid", "generate", "choose_step", "stiffness_rate", "divides",
-           "MAX_INTERVAL_STEPS", "check_memory", "available_memory", "size_text"]
+           "MAX_INTERVAL_STEPS", "check_memory", "available_memory", "size_text", "generate_substituted"]
 
 MAX_INTERVAL_STEPS = 1_000_000
 """The most steps one delay interval may have: each interval is one casadi graph of that many chained steps."""
@@ -323,10 +323,34 @@ def generate(model: DelayedNetworkModel, grid: Grid) -> Generated:
     for c, (s, T) in model.delayed.items():
         m = int(round(T / grid.h))
         sub[c] = s if m == 0 else pos[m][index[s]]
-    rhs = model.rhs.xreplace(sub)
-    inputs = [("x", state)] + [(f"z{m}", zsyms[m]) for m, _ in grid.groups] + \
-             [("w", list(model.exogenous)), ("p", list(model.parameters))]
-    f = casadi_function("rhs", inputs, [("xdot", rhs)])
+    return generate_substituted(model, [(f"z{m}", zsyms[m]) for m, _ in grid.groups], sub)
+
+
+def generate_substituted(model: DelayedNetworkModel, delayed_inputs, sub: dict) -> Generated:
+    """The rhs, outputs and coupling of `model` with its delayed symbols replaced by `sub` (casadi and numpy).
+
+    Parameters
+    ----------
+    model : DelayedNetworkModel
+        The network's DDE.
+    delayed_inputs : sequence of (str, list of sympy.Symbol)
+        The delayed inputs in order, each named (``"z3"``) with the symbols that stand for its delayed states.
+    sub : dict
+        Each delayed symbol of the model to its input symbol (or to the current state for a zero delay).
+
+    Returns
+    -------
+    Generated
+        ``f(x, z..., w, p)``, ``post(x, z..., w, p)`` and its numpy twin.
+
+    Notes
+    -----
+    Shared by the uniform grid (`generate`) and the breakpoint mesh of time-varying delays, so the rhs of eqs.
+    (25)-(27) of Palafox & Spong (or the unicycle network) is generated one way only.
+    """
+    sub_rhs = model.rhs.xreplace(sub)
+    inputs = [("x", model.state), *delayed_inputs, ("w", list(model.exogenous)), ("p", list(model.parameters))]
+    f = casadi_function("rhs", inputs, [("xdot", sub_rhs)])
     outputs = sp.Matrix([e for k in model.network.graph.names for e in model.outputs[k]])
     coupling = model.coupling.xreplace(sub)
     post = casadi_function("post", inputs, [("outputs", outputs), ("coupling", coupling)])

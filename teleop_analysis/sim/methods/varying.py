@@ -39,13 +39,11 @@ import casadi as ca
 import numpy as np
 import sympy as sp
 
-from ...codegen import casadi_function, numpy_function
 from ...scenario.channels import Channel, PacketLossChannel, delay_kind
-from ..grid import Generated, stiffness_rate
+from ..grid import Generated, check_memory, generate_substituted, stiffness_rate
 from ..inputs import exogenous_values, history_values
 from ...scenario.channels import SAMPLE_STEP
 from . import _varying_mesh as vm
-from ..grid import check_memory
 from .base import Method, Plan
 from .rk4 import RK4_STABILITY_LIMIT
 from .uniform import jit_options
@@ -706,15 +704,7 @@ def _generate(model, groups) -> Generated:
     sub = {}
     for c, (s, T) in model.delayed.items():
         sub[c] = pos[gid[T]][index[s]] if T in gid else s  # a zero constant delay reads the current state
-    rhs = model.rhs.xreplace(sub)
-    inputs = [("x", state)] + [(f"z{g}", zsyms[g]) for g in range(len(groups))] + \
-             [("w", list(model.exogenous)), ("p", list(model.parameters))]
-    f = casadi_function("rhs", inputs, [("xdot", rhs)])
-    outputs = sp.Matrix([e for k in model.network.graph.names for e in model.outputs[k]])
-    coupling = model.coupling.xreplace(sub)
-    post = casadi_function("post", inputs, [("outputs", outputs), ("coupling", coupling)])
-    flat = [s for _, syms in inputs for s in syms]
-    return Generated(f, post, numpy_function(flat, sp.Matrix([*outputs, *coupling])))
+    return generate_substituted(model, [(f"z{g}", zsyms[g]) for g in range(len(groups))], sub)
 
 
 def _split(z, sizes):
