@@ -49,7 +49,6 @@ from typing import ClassVar
 import casadi as ca
 import numpy as np
 
-from ..grid import check_memory
 from ..inputs import exogenous_values, history_values
 from ..window import Columns, rows
 from ._phi import nodes, numeric_weights, weights_function

@@ -352,7 +352,7 @@ def build_stages(model, grid, generated, settings, method: DP8) -> StagePlan:
     A, b, c = _tableau()
     s, M = len(c), method.substeps
     f, h = generated.f, grid.h
-    n_x, n_w, n_p = f.size1_in(0), f.size1_in(len(grid.groups) + 1), f.size1_in(len(grid.groups) + 2)
+    n_x, n_p = f.size1_in(0), f.size1_in(len(grid.groups) + 2)
     width = s + 1 + (M * s if M > 1 else 0)
     exo = exogenous_function(model)
     gaps = crossing_function(model)
