@@ -200,24 +200,17 @@ def coalesce_streams(nb) -> None:
     """Merge each cell's consecutive stream outputs of one name (stdout, stderr) into one output, in place.
 
     A kernel sends printed text in as many messages as its flushes happened to make, so the same cell can come back
-    as one stream output or as several, run to run; merged, the rendered page is the same bytes every time.
+    as one stream output or as several, run to run; merged (by nbconvert's ``CoalesceStreamsPreprocessor``, which
+    also drops text a carriage return overwrote), the rendered page is the same bytes every time.
 
     Parameters
     ----------
     nb : nbformat.NotebookNode
         An executed notebook.
     """
-    for cell in nb.cells:
-        merged = []
-        for output in cell.get("outputs", []):
-            last = merged[-1] if merged else None
-            if (output.get("output_type") == "stream" and last is not None
-                    and last.get("output_type") == "stream" and last.get("name") == output.get("name")):
-                last["text"] = last["text"] + output["text"]
-            else:
-                merged.append(output)
-        if "outputs" in cell:
-            cell["outputs"] = merged
+    from nbconvert.preprocessors import CoalesceStreamsPreprocessor
+
+    CoalesceStreamsPreprocessor().preprocess(nb, {})
 
 
 def render_notebooks(paths: Sequence[Path | str], outdir: Path | str, workers: int = 2, timeout: int = 600,
