@@ -299,7 +299,8 @@ def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: S
         raise ValueError(f"scenario: {exc}") from None
     settings = _settings(base, "the scenario")
     _require_constant_delays(base, "the scenario")
-    _check_study_memory(base, settings, axes, metrics)
+    sig0 = _signature(base, settings)
+    _check_study_memory(sig0, axes, metrics)
     values = [(k, a, v) for k, a in enumerate(axes) for v in a.values]
     if progress and len(values) > 100:
         from tqdm import tqdm
@@ -313,7 +314,6 @@ def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: S
         _require_constant_delays(net, f"--grid {a.key}={v:g}")
         probes[k].append((net, _settings(net, f"--grid {a.key}={v:g}")))
     level = settings.level
-    sig0 = _signature(base, settings)
     if any(_signature(n, s)[0] != sig0[0] for row in probes for n, s in row if s.level != level):
         raise ValueError("--grid: an axis changes simulation.level; sweep one level at a time")
     shape = tuple(len(a.values) for a in axes)
@@ -449,12 +449,13 @@ def _settings(net: Network, where: str) -> Settings:
     return s
 
 
-def _check_study_memory(net: Network, settings: Settings, axes, metrics) -> None:
-    """Refuse a grid whose per-point numbers (gains, delays, states, results) would not fit in memory."""
+def _check_study_memory(signature, axes, metrics) -> None:
+    """Refuse a grid whose per-point numbers (gains, delays, states, results) would not fit in memory.
+
+    `signature` is the base network's `_signature`: its gains, delays and state are what every point holds.
+    """
     n_points = math.prod(len(a.values) for a in axes)
-    g = net.graph
-    per_point = (2 * sum(len(g.neighbours(k)) for k in g.names) + len(g.anchors)
-                 + network_state(net, settings.level).size + len(metrics) + 1)
+    per_point = sum(v.size for v in signature[1:]) + len(metrics) + 1
     need = 4 * 8 * n_points * per_point  # the composed arrays, their groups, the results and the dataset
     available = available_memory()
     if need > available:
@@ -464,14 +465,14 @@ def _check_study_memory(net: Network, settings: Settings, axes, metrics) -> None
 
 
 def _require_constant_delays(net: Network, where: str) -> None:
-    """Refuse a network with a time-varying delay: a study's plans are built for constant delays."""
-    g = net.graph
-    varying = [(k, j, delay_kind(T)) for k in g.names for j, _, T in g.neighbours(k) if delay_kind(T) != "constant"]
+    """Refuse a network with a time-varying delay (`Graph.varying_delays`): a study's plans are built for
+    constant delays."""
+    varying = net.graph.varying_delays()
     if varying:
-        k, j, kind = varying[0]
+        k, j, T = varying[0]
         raise ValueError(f"{where}: a sweep needs constant delays, but the link {j} -> {k} has a time-varying delay "
-                         f"({kind}){f', as do {len(varying) - 1} more links' if len(varying) > 1 else ''}; sweep the "
-                         "scenario with constant delays, or simulate each time-varying point with "
+                         f"({delay_kind(T)}){f', as do {len(varying) - 1} more links' if len(varying) > 1 else ''}; "
+                         "sweep the scenario with constant delays, or simulate each time-varying point with "
                          "teleop-analysis simulate")
 
 
