@@ -176,7 +176,7 @@ def check_memory(n_states: int, n_saved: int, settings) -> None:
     available = available_memory()
     if need > available:
         raise ValueError(f"settings.horizon = {settings.horizon:g} s: the run would save {n_saved:,} points of "
-                         f"{n_states} states, about {_size(need)} of results, more than the {_size(available)} of "
+                         f"{n_states} states, about {size_text(need)} of results, more than the {size_text(available)} of "
                          "memory available; raise settings.save_every, shorten the horizon, or lengthen the step")
 
 
@@ -220,10 +220,6 @@ def size_text(n: float) -> str:
     -----
     For the messages of the memory checks before runs and studies of eqs. (25)-(27) of Palafox & Spong.
     """
-    return _size(n)
-
-
-def _size(n: float) -> str:
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
         if n < 1024 or unit == "PiB":
             return f"{n:.1f} {unit}"
