@@ -37,6 +37,11 @@ def add_parser(sub) -> None:
     p.add_argument("--jobs", type=int, default=2, help="notebooks executed at once (default 2)")
     p.add_argument("--notebooks", type=Path, default=None, metavar="DIR",
                    help="the notebooks to execute (default: the notebooks/ folder of the source checkout)")
+    p.add_argument("--kernel", choices=("auto", "fork", "jupyter"), default="auto",
+                   help="where the notebooks run: fork, an in-process IPython kernel in a forked child of a "
+                        "worker that has imported the package already (the same pages, without each kernel's "
+                        "start and imports); jupyter, a new Jupyter kernel each, as a reader's Jupyter runs "
+                        "them; auto (default), fork where the worker can fork, else jupyter")
     p.set_defaults(func=run)
 
 
@@ -137,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     notebooks = [] if args.skip_notebooks else sorted(notebook_folder(args.notebooks).glob("*.ipynb"))
     print(f"[1/2] claims ledger, figures, the Section V run and {len(notebooks)} notebooks ({args.jobs} processes)",
           flush=True)
-    ledger, names, pages, work = build(out, args.jobs, notebooks)
+    ledger, names, pages, work = build(out, args.jobs, notebooks, args.kernel)
     files = write_ledger(ledger, out)
     t_build = time.perf_counter()
     print("[2/2] index.html", flush=True)
@@ -160,7 +165,9 @@ def run(args: argparse.Namespace) -> int:
           "independent re-checker)")
     print(f"  {'figures folder':<24} {out / 'figures'}")
     failed = [p for p in pages if p.error]
-    print(f"  {'notebooks':<24} {len(pages)} executed" + (f", {len(failed)} FAILED" if failed else ""))
+    kernels = sorted({p.kernel for p in pages})
+    print(f"  {'notebooks':<24} {len(pages)} executed" + (f" (kernels: {', '.join(kernels)})" if pages else "")
+          + (f", {len(failed)} FAILED" if failed else ""))
     print(f"  {'page':<24} {index}")
     print(f"  {'page links':<24} " + ("every link and image resolves, nothing external" if not problems
                                       else f"{len(problems)} PROBLEMS: " + "; ".join(problems[:5])))
@@ -169,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
     return 1 if failed or problems else 0
 
 
-def build(out: Path, jobs: int, notebooks: list[Path]) -> tuple:
+def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> tuple:
     """Every part of the report but its page, as tasks on `jobs` processes: modules, figures, runs, notebooks.
 
     Parameters
@@ -180,6 +187,8 @@ def build(out: Path, jobs: int, notebooks: list[Path]) -> tuple:
         Worker processes (1: in this process).
     notebooks : list of Path
         The notebooks to execute and render.
+    kernel : {"auto", "fork", "jupyter"}
+        Where the notebooks run (see `teleop_analysis.report.page.render_notebook`).
 
     Returns
     -------
@@ -216,7 +225,7 @@ def build(out: Path, jobs: int, notebooks: list[Path]) -> tuple:
     tasks += [("claims", m) for m in late] + [("figure", s.name) for s in specs if s.name.startswith("section5")]
     tasks += [("animation", ANIMATION_NAME)] + [("notebook", str(p)) for p in notebooks if p not in free]
     claims, pages, work = {}, {}, 0.0
-    for kind, name, result, seconds in _execute(tasks, out, jobs):
+    for kind, name, result, seconds in _execute(tasks, out, jobs, kernel):
         work += seconds
         if kind == "claims":
             claims[name] = result
@@ -239,17 +248,17 @@ def _shows_claims(path: Path) -> bool:
     return "teleop_analysis.derivations" in path.read_text(encoding="utf-8")
 
 
-def _execute(tasks, out, jobs):
+def _execute(tasks, out, jobs, kernel):
     """Run `tasks` (see `_task`) on `jobs` processes, yielding each result as it is done."""
     if jobs == 1:
         for task in tasks:
-            yield _task(*task, str(out))
+            yield _task(*task, str(out), kernel)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_headless) as pool:
-        futures = [pool.submit(_task, *task, str(out)) for task in tasks]
+        futures = [pool.submit(_task, *task, str(out), kernel) for task in tasks]
         try:
             for future in as_completed(futures):
                 yield future.result()
@@ -260,12 +269,15 @@ def _execute(tasks, out, jobs):
 
 
 def _headless() -> None:
+    """Start a worker: figures drawn off-screen; the warning filters a forked notebook kernel starts with."""
+    from ..report import forked_kernel  # noqa: F401 - imported first, so it records the interpreter's filters
+
     import matplotlib
 
     matplotlib.use("Agg")
 
 
-def _task(kind: str, name: str, out: str):
+def _task(kind: str, name: str, out: str, kernel: str = "auto"):
     """One task of phase 1, in a worker: ``(kind, name, result, seconds)``."""
     start = time.perf_counter()
     result = None
@@ -290,7 +302,7 @@ def _task(kind: str, name: str, out: str):
         from ..report.page import render_notebook, render_failure
 
         try:
-            result = render_notebook(Path(name), Path(out) / "notebooks")
+            result = render_notebook(Path(name), Path(out) / "notebooks", kernel=kernel)
         except Exception as exc:  # noqa: BLE001 - the kernel itself failed: the page says so, the report goes on
             result = render_failure(Path(name), Path(out) / "notebooks", exc)
     else:

@@ -32,6 +32,7 @@ from typing import Callable, Iterable, Sequence
 
 from ..claims import Claim, Ledger, Verdict
 from ..files import write_text
+from . import forked_kernel
 from .links import check_page
 from .mathml import latex_to_mathml
 
@@ -49,6 +50,9 @@ __all__ = [
 
 PROJECT = "teleop-analysis"
 
+KERNELS = ("jupyter", "fork", "auto")
+"""Where `render_notebook` runs a notebook's cells."""
+
 
 @dataclass(frozen=True)
 class NotebookPage:
@@ -64,12 +68,15 @@ class NotebookPage:
         Wall time of execution and rendering, in seconds.
     error : str or None
         The error that stopped execution, or None when every cell ran.
+    kernel : str
+        Where the cells ran: ``"jupyter"`` or ``"fork"`` (see `render_notebook`).
     """
 
     source: Path
     html: Path
     seconds: float
     error: str | None = None
+    kernel: str = "jupyter"
 
 
 def printed_equations() -> list:
@@ -131,7 +138,7 @@ def dependency_versions() -> list[tuple[str, str, str]]:
     return rows
 
 
-def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) -> NotebookPage:
+def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600, kernel: str = "jupyter") -> NotebookPage:
     """Execute one notebook headless and write it as an offline HTML page ``outdir/<stem>.html``.
 
     Parameters
@@ -142,6 +149,11 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) ->
         Folder for the page; created if missing.
     timeout : int
         Seconds allowed per cell (> 0).
+    kernel : {"jupyter", "fork", "auto"}
+        Where the cells run: ``"jupyter"``, a new Jupyter kernel process (nbclient), as a reader's Jupyter runs
+        them; ``"fork"``, an in-process IPython kernel in a forked child of this process, which shares the
+        modules this process has imported (`teleop_analysis.report.forked_kernel`; the same outputs, without a
+        kernel's start and imports); ``"auto"``, ``"fork"`` where this process can fork, else ``"jupyter"``.
 
     Returns
     -------
@@ -156,21 +168,49 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) ->
         If `timeout` is not positive.
     """
     import nbformat
-    from nbclient import NotebookClient
 
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"notebook {path} does not exist")
     if timeout <= 0:
         raise ValueError(f"timeout must be a positive number of seconds, got {timeout}")
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(KERNELS)}, got {kernel!r}")
+    if kernel == "auto":
+        kernel = "fork" if forked_kernel.available() else "jupyter"
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
     nb = nbformat.read(path, as_version=4)
+    if kernel == "fork":
+        forked_kernel.preload(nb)  # imported once here, shared by the forked kernels
     error = None
     env_backup = os.environ.get("MPLBACKEND")
     os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"  # headless, and figures are shown
     workdir = Path(tempfile.mkdtemp(prefix=f"nb-{path.stem}-"))
+    try:
+        if kernel == "fork":
+            error = forked_kernel.execute(nb, workdir, timeout, preamble=_FIGURE_FORMATTER)
+        else:
+            error = _execute_in_jupyter(nb, workdir, timeout)
+    finally:
+        coalesce_streams(nb)
+        shutil.rmtree(workdir, ignore_errors=True)
+        if env_backup is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = env_backup
+    target = outdir / f"{path.stem}.html"
+    write_text(target, _export_notebook(nb, path.stem), "rendered notebook")
+    return NotebookPage(path, target, time.perf_counter() - start, error, kernel)
+
+
+def _execute_in_jupyter(nb, workdir: Path, timeout: int) -> str | None:
+    """Execute `nb` in place in a new Jupyter kernel; the error that stopped it, or None."""
+    import nbformat
+    from nbclient import NotebookClient
+
+    error = None
     nb.cells.insert(0, nbformat.v4.new_code_cell(_FIGURE_FORMATTER))
     try:
         NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(workdir)}},
@@ -179,21 +219,13 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600) ->
         error = _one_line(exc)
     finally:
         nb.cells.pop(0)
-        coalesce_streams(nb)
         for cell in nb.cells:  # number the notebook's own cells from 1, as a reader's Jupyter would
             if cell.get("execution_count"):
                 cell.execution_count -= 1
             for output in cell.get("outputs", []):
                 if output.get("execution_count"):
                     output["execution_count"] -= 1
-        shutil.rmtree(workdir, ignore_errors=True)
-        if env_backup is None:
-            os.environ.pop("MPLBACKEND", None)
-        else:
-            os.environ["MPLBACKEND"] = env_backup
-    target = outdir / f"{path.stem}.html"
-    write_text(target, _export_notebook(nb, path.stem), "rendered notebook")
-    return NotebookPage(path, target, time.perf_counter() - start, error)
+    return error
 
 
 def coalesce_streams(nb) -> None:
@@ -214,7 +246,8 @@ def coalesce_streams(nb) -> None:
 
 
 def render_notebooks(paths: Sequence[Path | str], outdir: Path | str, workers: int = 2, timeout: int = 600,
-                     progress: Callable[[NotebookPage], None] | None = None) -> list[NotebookPage]:
+                     progress: Callable[[NotebookPage], None] | None = None,
+                     kernel: str = "jupyter") -> list[NotebookPage]:
     """Execute and render several notebooks, `workers` at a time, each in its own process and kernel.
 
     Parameters
@@ -229,6 +262,8 @@ def render_notebooks(paths: Sequence[Path | str], outdir: Path | str, workers: i
         Seconds allowed per cell.
     progress : callable, optional
         Called with each `NotebookPage` as it finishes.
+    kernel : {"jupyter", "fork", "auto"}
+        Where the cells run (see `render_notebook`).
 
     Returns
     -------
@@ -251,13 +286,13 @@ def render_notebooks(paths: Sequence[Path | str], outdir: Path | str, workers: i
     pages: dict[Path, NotebookPage] = {}
     if workers == 1 or len(paths) == 1:
         for p in paths:
-            pages[p] = render_notebook(p, outdir, timeout)
+            pages[p] = render_notebook(p, outdir, timeout, kernel)
             if progress is not None:
                 progress(pages[p])
     else:
         ctx = multiprocessing.get_context("spawn")  # no fork of a process that holds casadi/BLAS threads
         with ProcessPoolExecutor(max_workers=min(workers, len(paths)), mp_context=ctx) as pool:
-            futures = {pool.submit(render_notebook, p, outdir, timeout): p for p in paths}
+            futures = {pool.submit(render_notebook, p, outdir, timeout, kernel): p for p in paths}
             for fut in as_completed(futures):
                 p = futures[fut]
                 try:
