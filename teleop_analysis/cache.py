@@ -5,7 +5,7 @@ kernels of their own; many notebooks show numbers the ledger already computed (a
 Section V run). With the environment variable ``TELEOP_ANALYSIS_CACHE`` set to a folder (the report sets it to
 ``<out>/.cache``), `cached` stores each such result there once and every later process reads it back.
 
-A result's file name carries `code_key`: a hash of every source file of the package (``teleop_analysis`` and its
+A result's file name carries `code_key`: a hash of every source and data file of the package (``teleop_analysis`` and its
 ``derivations``) and of the versions of Python and of the numeric libraries. Any change to any of them gives a
 new key, so a cached result is never older than the code that reads it; files of old keys are simply not read.
 Without the variable nothing is cached (a library call in a user's session writes no files). Files are written
@@ -30,6 +30,9 @@ __all__ = ["ENV", "cache_folder", "code_key", "cached"]
 ENV = "TELEOP_ANALYSIS_CACHE"
 """The environment variable naming the cache folder."""
 
+_NOT_SOURCE = (".pyc", ".pyo")
+"""Files of the package that do not make its results (bytecode, written by Python itself)."""
+
 _LIBRARIES = ("numpy", "scipy", "sympy", "mpmath", "casadi", "control", "matplotlib")
 
 T = TypeVar("T")
@@ -47,15 +50,19 @@ def cache_folder() -> Path | None:
 
 @lru_cache(maxsize=1)
 def code_key() -> str:
-    """A hash of the package's sources (every ``.py`` file, by relative path and content) and library versions."""
+    """A hash of the package's files (every source and data file, by relative path and content) and library versions.
+
+    Data files count as sources: the scenario files (``scenario/paper_section5.toml``) make the cached runs.
+    """
     # the package and its derivations folder, found without importing the derivations (a higher floor)
     roots = [Path(__file__).parent, *map(Path, importlib.util.find_spec("teleop_analysis.derivations")
                                          .submodule_search_locations)]
     h = hashlib.sha256()
     for root in roots:
-        for path in sorted(root.rglob("*.py")):
-            h.update(str(path.relative_to(root)).encode())
-            h.update(path.read_bytes())
+        for path in sorted(root.rglob("*")):  # data files too: the default scenario makes the cached runs
+            if path.is_file() and "__pycache__" not in path.parts and path.suffix not in _NOT_SOURCE:
+                h.update(str(path.relative_to(root)).encode())
+                h.update(path.read_bytes())
     h.update(platform.python_version().encode())
     for name in _LIBRARIES:
         try:

@@ -32,6 +32,7 @@ __all__ = [
     "Section5Run",
     "Section5Metrics",
     "run_scenario",
+    "shared_run",
     "paper_run",
     "from_results",
     "delayed_output",
@@ -221,10 +222,30 @@ def paper_run(free: bool = False) -> Section5Run:
     -------
     Section5Run
     """
-    overrides = ["potential.enabled=false"] if free else []
-    results = cached(f"section5.{'free' if free else 'run'}", lambda: run_scenario(None, overrides).results,
-                     lambda res, path: res.save(path), Results.load, suffix=".npz")
-    return Section5Run(load_network(None, overrides), results)
+    return shared_run(f"section5.{'free' if free else 'run'}", None, ["potential.enabled=false"] if free else [])
+
+
+def shared_run(name: str, path: str | Path | None, overrides: Sequence[str] = ()) -> Section5Run:
+    """`run_scenario`, simulated once for every process of a report (through `teleop_analysis.cache`).
+
+    Parameters
+    ----------
+    name : str
+        The cache entry's name, one per (`path`, `overrides`): e.g. ``"section5.run"``.
+    path : str or Path or None
+        The scenario (None: the paper's Section V).
+    overrides : sequence of str
+        ``key=value`` overrides.
+
+    Returns
+    -------
+    Section5Run
+        The network loaded from the scenario and the run's results, computed here or read back from the
+        cache (equal: a saved run loads to the same arrays).
+    """
+    results = cached(name, lambda: run_scenario(path, overrides).results, lambda res, file: res.save(file),
+                     Results.load, suffix=".npz")
+    return Section5Run(load_network(path, list(overrides)), results)
 
 
 def from_results(results: Results) -> Section5Run:

@@ -29,7 +29,7 @@ from .scenario.channels import Channel, ExpressionDelay, PacketLossChannel, Tabl
 from .scenario.graph import paper_graph
 from .scenario.loader import DEFAULT_SCENARIO
 from .scenario.network import Network
-from .section5 import Section5Run, metrics, paper_run, run_scenario
+from .section5 import Section5Run, metrics, paper_run, shared_run
 from .sim import Results, Settings, simulate
 
 __all__ = ["SCENARIO", "BURSTY", "SMOOTH_JITTER", "ADVERSARIAL", "Pattern", "Adversarial", "adversarial_net",
@@ -227,8 +227,8 @@ def section5_runs(variant: str = "loss") -> tuple[Section5Run, Section5Run]:
     if variant == "constant":
         return paper_run(), paper_run(free=True)
     extra = {"loss": [], "bursty": [BURSTY], "smooth": [SMOOTH_JITTER]}[variant]
-    run = run_scenario(SCENARIO, extra)
-    return run, run_scenario(SCENARIO, extra + ["potential.enabled=false"])
+    return (shared_run(f"tvd.section5.{variant}", SCENARIO, extra),
+            shared_run(f"tvd.section5.{variant}.free", SCENARIO, extra + ["potential.enabled=false"]))
 
 
 def section5_table(variants=("constant", "loss", "bursty")) -> dict:

@@ -35,10 +35,12 @@ def test_a_cached_result_is_computed_once_and_read_back(monkeypatch, tmp_path):
     assert cache.cached("y", lambda: calls.append(1) or {"b": 1}, _save, _load) == {"b": 1} and calls == [1, 1]
 
 
-def test_the_key_changes_with_any_source_byte(monkeypatch):
+@pytest.mark.parametrize("source", ["claims.py", "scenario/paper_section5.toml"])
+def test_the_key_changes_with_any_source_byte(monkeypatch, source):
     cache.code_key.cache_clear()
     before = cache.code_key()
-    target = Path(cache.__file__).parent / "claims.py"
+    target = Path(cache.__file__).parent / source
+    assert target.is_file()
     real = Path.read_bytes
     monkeypatch.setattr(Path, "read_bytes", lambda self: real(self) + (b"#" if self == target else b""))
     cache.code_key.cache_clear()

@@ -235,7 +235,7 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
             print(f"  executed {Path(name).stem:<40} {seconds:6.1f} s" +
                   (f"  FAILED: {result.error}" if result.error else ""), flush=True)
         elif kind == "runs":
-            print(f"  ran      {'the Section V runs':<40} {seconds:6.1f} s", flush=True)
+            print(f"  ran      {'the Section V runs (delay 0.5 s, lossy)':<40} {seconds:6.1f} s", flush=True)
         else:
             print(f"  drew     {name:<40} {seconds:6.1f} s", flush=True)
     ledger = Ledger(c for m in mods for c in claims[m])
@@ -283,8 +283,10 @@ def _task(kind: str, name: str, out: str, kernel: str = "auto"):
     result = None
     if kind == "runs":
         from ..section5 import paper_run
+        from ..varying_delay import section5_runs
 
         paper_run(), paper_run(free=True)
+        section5_runs("loss"), section5_runs("bursty")  # the ledger, two figures and notebook 10 show them
     elif kind == "claims":
         import importlib
 
