@@ -17,15 +17,19 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import importlib.util
+import json
 import os
 import platform
+import re
+import shutil
+import tempfile
 from functools import lru_cache
 from pathlib import Path
-from typing import Callable, TypeVar
+from typing import Callable, Iterable, TypeVar
 
 from .files import atomic_path
 
-__all__ = ["ENV", "cache_folder", "code_key", "cached"]
+__all__ = ["ENV", "cache_folder", "code_key", "cached", "cached_files", "prune"]
 
 ENV = "TELEOP_ANALYSIS_CACHE"
 """The environment variable naming the cache folder."""
@@ -33,7 +37,8 @@ ENV = "TELEOP_ANALYSIS_CACHE"
 _NOT_SOURCE = (".pyc", ".pyo")
 """Files of the package that do not make its results (bytecode, written by Python itself)."""
 
-_LIBRARIES = ("numpy", "scipy", "sympy", "mpmath", "casadi", "control", "matplotlib")
+_MANIFEST = "files.json"
+"""The file of a `cached_files` entry that lists its files; an entry without it is incomplete and not read."""
 
 T = TypeVar("T")
 
@@ -50,7 +55,8 @@ def cache_folder() -> Path | None:
 
 @lru_cache(maxsize=1)
 def code_key() -> str:
-    """A hash of the package's files (every source and data file, by relative path and content) and library versions.
+    """A hash of the package's files (every source and data file, by relative path and content), the Python version
+    and the name and version of every installed distribution.
 
     Data files count as sources: the scenario files (``scenario/paper_section5.toml``) make the cached runs.
     """
@@ -64,11 +70,11 @@ def code_key() -> str:
                 h.update(str(path.relative_to(root)).encode())
                 h.update(path.read_bytes())
     h.update(platform.python_version().encode())
-    for name in _LIBRARIES:
-        try:
-            h.update(f"{name}={importlib.metadata.version(name)}".encode())
-        except importlib.metadata.PackageNotFoundError:
-            h.update(f"{name}=absent".encode())
+    # every installed distribution: the numeric libraries make the numbers, and the rendering ones (matplotlib,
+    # fontTools, nbconvert, pygments, ipykernel) the bytes of the figures and notebook pages
+    installed = sorted({(d.metadata["Name"] or "").lower(): d.version for d in importlib.metadata.distributions()}
+                       .items())
+    h.update(repr(installed).encode())
     return h.hexdigest()[:20]
 
 
@@ -107,3 +113,85 @@ def cached(name: str, compute: Callable[[], T], save: Callable[[T, Path], None],
     with atomic_path(path, "cache entry") as tmp:
         save(value, tmp)
     return value
+
+
+def cached_files(name: str, produce: Callable[[Path], Iterable[Path]], dest: Path | str) -> list[Path]:
+    """The files `produce` writes into `dest`, or copies of the files an earlier process running the same code
+    wrote for the same `name`.
+
+    Parameters
+    ----------
+    name : str
+        What the files are (a file-name-safe string, e.g. ``"figure.sec4_spectrum"``; a notebook page's name
+        carries a hash of the notebook, so an edited notebook is executed again).
+    produce : callable
+        ``produce(dest) -> paths``: writes the files (deterministic: the same code writes the same bytes) and
+        returns their paths, each directly under `dest`.
+    dest : path-like
+        The folder the files belong in; it must exist.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files under `dest`, in the order `produce` returned them.
+
+    Notes
+    -----
+    An entry is a folder ``<cache>/<name>.<code_key>/`` holding copies of the files and a list of them,
+    moved into place whole (so a process never reads half an entry). Each file is copied into `dest` under a
+    temporary name and renamed, as `teleop_analysis.files` writes every file.
+    """
+    dest = Path(dest)
+    folder = cache_folder()
+    if folder is None:
+        return list(produce(dest))
+    entry = folder / f"{name}.{code_key()}"
+    try:
+        names = json.loads((entry / _MANIFEST).read_text(encoding="utf-8"))
+        return [_copy(entry / n, dest / n) for n in names]
+    except (OSError, ValueError, TypeError):  # no entry yet, or an unreadable one: produce, never trust it
+        pass
+    files = [Path(p) for p in produce(dest)]
+    staging = Path(tempfile.mkdtemp(prefix=f".{name}.", dir=folder))
+    try:
+        for p in files:
+            shutil.copyfile(p, staging / p.name)
+        (staging / _MANIFEST).write_text(json.dumps([p.name for p in files]), encoding="utf-8")
+        shutil.rmtree(entry, ignore_errors=True)  # an incomplete entry left by an interrupted process
+        os.replace(staging, entry)
+    except OSError:  # another process stored the same files first, or the disk is full: the files are written
+        shutil.rmtree(staging, ignore_errors=True)
+    return files
+
+
+def _copy(source: Path, target: Path) -> Path:
+    with atomic_path(target, "cached file") as tmp:
+        shutil.copyfile(source, tmp)
+    return target
+
+
+def prune() -> int:
+    """Delete the entries of the cache folder that other code wrote (their key is not `code_key`): no process
+    running this code reads them.
+
+    Returns
+    -------
+    int
+        The entries deleted (0 when caching is off).
+    """
+    folder = cache_folder()
+    if folder is None:
+        return 0
+    key = code_key()
+    stale = [p for p in folder.iterdir()
+             if (m := _KEY.search(p.name)) and m.group(1) != key and not p.name.startswith(".")]
+    for p in stale:
+        if p.is_dir():
+            shutil.rmtree(p, ignore_errors=True)
+        else:
+            p.unlink(missing_ok=True)
+    return len(stale)
+
+
+_KEY = re.compile(r"\.([0-9a-f]{20})(?:\.[A-Za-z0-9]+)?$")
+"""The `code_key` in an entry's name: ``<name>.<key>`` (a folder) or ``<name>.<key>.<suffix>`` (a file)."""

@@ -65,3 +65,57 @@ def test_cached_claims_equal_computed_ones(monkeypatch, tmp_path, ledger):
         assert again == first == {c.id: c for c in ledger if c.id in derivations.kinematics.IDS}
     finally:
         derivations._claims_of.cache_clear()
+
+
+def _writer(calls, content=b"drawn"):
+    def produce(folder):
+        calls.append(1)
+        paths = [folder / "a.png", folder / "a.pdf"]
+        for p in paths:
+            p.write_bytes(content + p.suffix.encode())
+        return paths
+    return produce
+
+
+def test_cached_files_are_produced_once_and_copied_back_byte_for_byte(monkeypatch, tmp_path):
+    monkeypatch.setenv(cache.ENV, str(tmp_path / "cache"))
+    calls = []
+    first = cache.cached_files("figure.a", _writer(calls), _folder(tmp_path / "one"))
+    second = cache.cached_files("figure.a", _writer(calls, b"other"), _folder(tmp_path / "two"))
+    assert calls == [1], "the second call must read the entry, not produce again"
+    assert [p.name for p in second] == ["a.png", "a.pdf"] and all(p.parent == tmp_path / "two" for p in second)
+    assert [p.read_bytes() for p in second] == [p.read_bytes() for p in first] == [b"drawn.png", b"drawn.pdf"]
+
+
+def test_an_incomplete_entry_is_produced_again_and_nothing_is_stored_unless_asked(monkeypatch, tmp_path):
+    monkeypatch.setenv(cache.ENV, str(tmp_path / "cache"))
+    calls = []
+    cache.cached_files("figure.a", _writer(calls), _folder(tmp_path / "one"))
+    (entry,) = (tmp_path / "cache").glob("figure.a.*")
+    (entry / "files.json").unlink()  # as a process killed while storing would leave it
+    cache.cached_files("figure.a", _writer(calls), _folder(tmp_path / "two"))
+    assert calls == [1, 1] and (entry / "files.json").is_file()
+    monkeypatch.delenv(cache.ENV)
+    cache.cached_files("figure.a", _writer(calls), _folder(tmp_path / "three"))
+    assert calls == [1, 1, 1]
+
+
+def test_prune_deletes_only_what_other_code_stored(monkeypatch, tmp_path):
+    monkeypatch.setenv(cache.ENV, str(tmp_path))
+    key, other = cache.code_key(), "0" * 20
+    files = {f"claims.heading.{key}.json": True, "notes.txt": True, f"claims.heading.{other}.json": False,
+             f"section5.run.{other}.npz": False}
+    folders = {f"figure.a.{key}": True, f"figure.a.{other}": False}
+    for name in files:
+        (tmp_path / name).write_text("x")
+    for name in folders:
+        (tmp_path / name).mkdir()
+    assert cache.prune() == 3
+    assert {name: (tmp_path / name).exists() for name in {**files, **folders}} == {**files, **folders}
+    monkeypatch.delenv(cache.ENV)
+    assert cache.prune() == 0
+
+
+def _folder(path):
+    path.mkdir(parents=True)
+    return path

@@ -134,6 +134,9 @@ def run(args: argparse.Namespace) -> int:
                        "every part is done.\n", "report marker")
     (out / "index.html").unlink(missing_ok=True)
     os.environ.setdefault(ENV, str((out / ".cache").resolve()))  # shared by the workers and notebook kernels
+    from ..cache import prune
+
+    prune()  # what older code stored there is never read again
     # One BLAS thread per process: the report already runs `--jobs` processes (and their notebook kernels) at
     # once, and threaded BLAS inside each oversubscribed the cores (notebook 07: 17.6 s -> 7.3 s on 2 cores); the
     # numbers then do not depend on the machine's core count either. A value the user set is kept.
@@ -165,8 +168,10 @@ def run(args: argparse.Namespace) -> int:
           "independent re-checker)")
     print(f"  {'figures folder':<24} {out / 'figures'}")
     failed = [p for p in pages if p.error]
-    kernels = sorted({p.kernel for p in pages})
-    print(f"  {'notebooks':<24} {len(pages)} executed" + (f" (kernels: {', '.join(kernels)})" if pages else "")
+    ran = [p for p in pages if p.kernel != "cache"]
+    print(f"  {'notebooks':<24} {len(ran)} executed" + (f" (kernels: {', '.join(sorted({p.kernel for p in ran}))})"
+                                                       if ran else "")
+          + (f", {len(pages) - len(ran)} unchanged, read from the cache" if len(ran) < len(pages) else "")
           + (f", {len(failed)} FAILED" if failed else ""))
     print(f"  {'page':<24} {index}")
     print(f"  {'page links':<24} " + ("every link and image resolves, nothing external" if not problems
@@ -232,12 +237,12 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
             print(f"  checked  {name.rsplit('.', 1)[-1]:<40} {seconds:6.1f} s  {len(result):>3} claims", flush=True)
         elif kind == "notebook":
             pages[name] = result
-            print(f"  executed {Path(name).stem:<40} {seconds:6.1f} s" +
+            print(f"  {'cached' if result.kernel == 'cache' else 'executed':<8} {Path(name).stem:<40} {seconds:6.1f} s" +
                   (f"  FAILED: {result.error}" if result.error else ""), flush=True)
         elif kind == "runs":
             print(f"  ran      {'the Section V runs (delay 0.5 s, lossy)':<40} {seconds:6.1f} s", flush=True)
         else:
-            print(f"  drew     {name:<40} {seconds:6.1f} s", flush=True)
+            print(f"  {result or 'drew':<8} {name:<40} {seconds:6.1f} s", flush=True)
     ledger = Ledger(c for m in mods for c in claims[m])
     write_captions(out / "figures", {**{s.name: s.caption for s in specs}, ANIMATION_NAME: ANIMATION_CAPTION})
     return ledger, [s.name for s in specs] + [ANIMATION_NAME], [pages[str(p)] for p in notebooks], work
@@ -268,6 +273,43 @@ def _execute(tasks, out, jobs, kernel):
             raise
 
 
+class _Failed(Exception):
+    """A notebook whose page shows an error: not stored in the cache (the next report executes it again)."""
+
+    def __init__(self, page):
+        super().__init__(page.error)
+        self.page = page
+
+
+def _notebook_page(path: Path, folder: Path, kernel: str):
+    """The notebook's page: executed and rendered, or read from the cache of an earlier run of the same notebook
+    and code (the entry's name carries a hash of the notebook's bytes)."""
+    import hashlib
+
+    from ..cache import cached_files
+    from ..report.page import NotebookPage, render_failure, render_notebook
+
+    start = time.perf_counter()
+    pages = []
+
+    def produce(dest):
+        try:
+            page = render_notebook(path, dest, kernel=kernel)
+        except Exception as exc:  # noqa: BLE001 - the kernel itself failed: the page says so, the report goes on
+            page = render_failure(path, dest, exc)
+        if page.error:
+            raise _Failed(page)
+        pages.append(page)
+        return [page.html]
+
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    try:
+        (html,) = cached_files(f"notebook.{path.stem}.{digest}", produce, folder)
+    except _Failed as failed:
+        return failed.page
+    return pages[0] if pages else NotebookPage(path, html, time.perf_counter() - start, None, "cache")
+
+
 def _headless() -> None:
     """Start a worker: figures drawn off-screen; the warning filters a forked notebook kernel starts with."""
     from ..report import forked_kernel  # noqa: F401 - imported first, so it records the interpreter's filters
@@ -295,18 +337,17 @@ def _task(kind: str, name: str, out: str, kernel: str = "auto"):
         result = tuple(claims_of(importlib.import_module(name)).values())
         write_certificates(Path(out), [name])  # the files its claims name, under <out>/certificates, if any
     elif kind == "figure":
+        from ..cache import cached_files
         from ..figures import report_figures
         from ..report import draw_figure
 
         spec = next(s for s in report_figures() if s.name == name)
-        draw_figure(spec, Path(out) / "figures")
+        drawn = []
+        cached_files(f"figure.{name}", lambda folder: drawn.append(1) or draw_figure(spec, folder).files,
+                     Path(out) / "figures")
+        result = "drew" if drawn else "cached"
     elif kind == "notebook":
-        from ..report.page import render_notebook, render_failure
-
-        try:
-            result = render_notebook(Path(name), Path(out) / "notebooks", kernel=kernel)
-        except Exception as exc:  # noqa: BLE001 - the kernel itself failed: the page says so, the report goes on
-            result = render_failure(Path(name), Path(out) / "notebooks", exc)
+        result = _notebook_page(Path(name), Path(out) / "notebooks", kernel)
     else:
         report_section5(Path(out))
     return kind, name, result, time.perf_counter() - start

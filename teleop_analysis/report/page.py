@@ -69,7 +69,8 @@ class NotebookPage:
     error : str or None
         The error that stopped execution, or None when every cell ran.
     kernel : str
-        Where the cells ran: ``"jupyter"`` or ``"fork"`` (see `render_notebook`).
+        Where the cells ran: ``"jupyter"`` or ``"fork"`` (see `render_notebook`); ``"cache"`` for a page an
+        earlier report rendered from the same notebook and code (``teleop-analysis report`` reads it back).
     """
 
     source: Path
