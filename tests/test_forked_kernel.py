@@ -170,7 +170,7 @@ def test_fork_is_refused_where_other_threads_run_and_bad_kernel_names_are_refuse
         print(json.dumps([alone, with_thread, message]))
         """, tmp_path)
     assert got[:2] == [True, False]
-    assert got[2].startswith("cannot fork this process (no os.fork, or other threads running)")
+    assert got[2].startswith("cannot fork this process (not Linux, or other threads running)")
     with pytest.raises(ValueError, match="kernel must be one of jupyter, fork, auto, got 'thread'"):
         render_notebook(_notebook(tmp_path, ["1"]), tmp_path, kernel="thread")
     assert KERNELS == ("jupyter", "fork", "auto")

@@ -211,26 +211,33 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
     The order is what makes both cores busy without waiting: the Section V runs first (every later task that
     needs them reads them from the cache), then a notebook that needs no claim, the derivation modules and the
     figures, the tasks that need the Section V runs, and last the notebooks that show claims the ledger has
-    computed by then (read from the cache; a task that starts early computes what it needs itself).
+    computed by then (read from the cache; a task that starts early computes what it needs itself). The first tasks
+    are handed to the workers before this process imports the derivation and figure modules it lists the
+    others from, so the workers start meanwhile.
     """
-    from ..claims import Ledger
-    from ..derivations import modules
-    from ..figures import report_figures
-    from ..figures.section5 import ANIMATION_CAPTION, ANIMATION_NAME
-    from ..report import write_captions
-
     (out / "figures").mkdir(exist_ok=True)
-    mods = [m.__name__ for m in modules()]
-    specs = report_figures()
-    late = [m for m in mods if m.endswith(".section5")]
-    free = [p for p in notebooks if not _shows_claims(p)]
-    tasks = [("runs", "section5")] + [("notebook", str(p)) for p in free]
-    tasks += [("claims", m) for m in mods if m not in late]
-    tasks += [("figure", s.name) for s in specs if not s.name.startswith("section5")]
-    tasks += [("claims", m) for m in late] + [("figure", s.name) for s in specs if s.name.startswith("section5")]
-    tasks += [("animation", ANIMATION_NAME)] + [("notebook", str(p)) for p in notebooks if p not in free]
+    found = {}
+
+    def tasks():
+        free = [p for p in notebooks if not _shows_claims(p)]
+        # submitted before this process imports the derivations and figures: the workers start meanwhile
+        yield from [("runs", "section5")] + [("notebook", str(p)) for p in free]
+        from ..derivations import modules
+        from ..figures import report_figures
+        from ..figures.section5 import ANIMATION_NAME
+
+        found["mods"] = mods = [m.__name__ for m in modules()]
+        found["specs"] = specs = report_figures()
+        late = [m for m in mods if m.endswith(".section5")]
+        yield from [("claims", m) for m in mods if m not in late]
+        yield from [("figure", s.name) for s in specs if not s.name.startswith("section5")]
+        yield from [("claims", m) for m in late] + [("figure", s.name) for s in specs
+                                                    if s.name.startswith("section5")]
+        yield ("animation", ANIMATION_NAME)
+        yield from [("notebook", str(p)) for p in notebooks if p not in free]
+
     claims, pages, work = {}, {}, 0.0
-    for kind, name, result, seconds in _execute(tasks, out, jobs, kernel):
+    for kind, name, result, seconds in _execute(tasks(), out, jobs, kernel):
         work += seconds
         if kind == "claims":
             claims[name] = result
@@ -243,6 +250,11 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
             print(f"  ran      {'the Section V runs (delay 0.5 s, lossy)':<40} {seconds:6.1f} s", flush=True)
         else:
             print(f"  {result or 'drew':<8} {name:<40} {seconds:6.1f} s", flush=True)
+    from ..claims import Ledger
+    from ..figures.section5 import ANIMATION_CAPTION, ANIMATION_NAME
+    from ..report import write_captions
+
+    mods, specs = found["mods"], found["specs"]
     ledger = Ledger(c for m in mods for c in claims[m])
     write_captions(out / "figures", {**{s.name: s.caption for s in specs}, ANIMATION_NAME: ANIMATION_CAPTION})
     return ledger, [s.name for s in specs] + [ANIMATION_NAME], [pages[str(p)] for p in notebooks], work

@@ -12,8 +12,8 @@ folder, the warning filters (and the record of warnings already shown), matplotl
 One difference from a new kernel remains, by design: a module this process imported before forking is not
 imported again, so a warning such a module emits *when imported* is not repeated in the notebook.
 
-`available` says whether this process may fork (POSIX, and a single thread: forking a process whose other
-threads hold locks can deadlock the child); `execute` runs the notebook. The report's notebook pages are the
+`available` says whether this process may fork (Linux, and a single thread: forking a process whose other threads
+hold locks can deadlock the child); `execute` runs the notebook. The report's notebook pages are the
 same bytes whether their notebooks ran here or in a Jupyter kernel (``tests/test_html_report.py`` compares).
 """
 
@@ -39,22 +39,21 @@ code changes them (``teleop_analysis.report.page`` imports it; the report's work
 
 
 def available() -> bool:
-    """Whether `execute` can run here: ``os.fork`` exists and this process runs one thread.
+    """Whether `execute` can run here: Linux, and this process runs one thread.
 
     Returns
     -------
     bool
-        False on platforms without fork, and in a process with other threads (an interactive Jupyter session,
-        a threaded BLAS): forking such a process is unsafe, and the report then starts a Jupyter kernel.
+        False in a process with other threads (an interactive Jupyter session, a threaded BLAS), since forking
+        it is unsafe, and where the threads cannot be counted (no ``/proc``: macOS, whose system libraries are
+        not safe to fork either, and Windows); the report then starts a Jupyter kernel.
     """
     if not hasattr(os, "fork"):
         return False
     try:
         return len(os.listdir("/proc/self/task")) == 1  # native threads too (BLAS, casadi), not only Python's
     except OSError:
-        import threading
-
-        return threading.active_count() == 1
+        return False
 
 
 def preload(nb) -> None:
@@ -127,7 +126,7 @@ def execute(nb, workdir: Path | str, timeout: int, preamble: str = "") -> str | 
         If this process cannot fork (see `available`) or the child ended without sending the notebook back.
     """
     if not available():
-        raise RuntimeError("cannot fork this process (no os.fork, or other threads running): execute the "
+        raise RuntimeError("cannot fork this process (not Linux, or other threads running): execute the "
                            "notebook in a Jupyter kernel instead")
     read_end, write_end = os.pipe()
     # Objects of this process stay where they are in the child: its collector does not walk (and so copy) them
