@@ -74,6 +74,27 @@ def test_a_forked_kernel_renders_the_same_page_as_a_jupyter_kernel(tmp_path):
     assert len(re.findall(r"<img[^>]+src=\"data:image/png;base64,", text)) == 2, "each figure is shown once"
 
 
+def test_text_written_to_the_file_descriptors_is_the_cells_output_not_the_terminals(tmp_path):
+    # a Jupyter kernel forwards it from a thread, and the last cell's can arrive after the kernel stopped: the
+    # forked kernel reads it when the cell ends, so it is always there, after the cell's other outputs
+    path = _notebook(tmp_path, [
+        "import os, subprocess, sys\nprint('from Python')\nos.write(1, b'written to the file descriptor\\n')\n"
+        "subprocess.run([sys.executable, '-c', 'print(\"from a subprocess\")'], check=True);",
+        "import os\nos.write(2, b'to the error stream\\n');"])
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    done = subprocess.run([sys.executable, "-c", textwrap.dedent(f"""
+        from pathlib import Path
+        from teleop_analysis.report.page import render_notebook
+        page = render_notebook(Path({str(path)!r}), Path({str(tmp_path / "out")!r}), kernel="fork")
+        assert page.error is None, page.error
+        """)], env=env, capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "written to the file descriptor" not in done.stdout + done.stderr, "it reached the terminal"
+    page = (tmp_path / "out" / "nb.html").read_text(encoding="utf-8")
+    assert "<pre>from Python\nwritten to the file descriptor\nfrom a subprocess\n</pre>" in page
+    assert "to the error stream" in page
+
+
 def test_each_notebook_runs_in_a_process_of_its_own_reset_to_a_new_kernel(tmp_path):
     changes = _notebook(tmp_path, [
         "import os, warnings, matplotlib\nimport teleop_analysis\n"

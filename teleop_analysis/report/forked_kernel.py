@@ -8,6 +8,8 @@ executed notebook back through a pipe. Every notebook still runs in a process of
 (globals, matplotlib settings, warnings, the working folder) reaches another notebook or this process. What the
 child inherits from this process is set back to what a new kernel starts with before the first cell: the working
 folder, the warning filters (and the record of warnings already shown), matplotlib's rc settings and backend.
+Text written to the process's file descriptors (by C code, a subprocess, ``os.write``) becomes the cell's output,
+after its other outputs, as a Jupyter kernel captures it.
 
 One difference from a new kernel remains, by design: a module this process imported before forking is not
 imported again, so a warning such a module emits *when imported* is not repeated in the notebook.
@@ -25,6 +27,8 @@ import importlib
 import json
 import os
 import signal
+import sys
+import tempfile
 import warnings
 from pathlib import Path
 
@@ -180,11 +184,17 @@ def _run_here(nb, workdir: Path, timeout: int, preamble: str) -> dict:
 
     from ipykernel.inprocess.manager import InProcessKernelManager
 
+    # What C code, a subprocess or ``os.write`` writes to the file descriptors reaches the cell's outputs, as a
+    # Jupyter kernel captures it (after the cell's other outputs), instead of this process's terminal.
+    captured = {1: tempfile.TemporaryFile(), 2: tempfile.TemporaryFile()}
+    for fd, file in captured.items():
+        os.dup2(file.fileno(), fd)
     manager = InProcessKernelManager()
     manager.start_kernel()
     client = manager.client()
     client.start_channels()
     _send(client, "%matplotlib inline\n" + preamble, silent=True)
+    _written(captured)  # the kernel's own start-up messages go to its log in Jupyter, not into a cell
 
     def on_alarm(signum, frame):
         raise TimeoutError(f"the cell ran longer than the {timeout} s allowed")
@@ -200,11 +210,29 @@ def _run_here(nb, workdir: Path, timeout: int, preamble: str) -> dict:
             reply, outputs = _send(client, cell.source)
         finally:
             signal.alarm(0)
+        outputs += _written(captured)
         cells.append({"outputs": outputs, "execution_count": reply.get("execution_count")})
         if reply["status"] != "ok" and "raises-exception" not in cell.metadata.get("tags", []):
             error = (f"cell [{reply.get('execution_count')}] raised {reply.get('ename', 'an error')}: "
                      f"{' '.join(str(reply.get('evalue', '')).split())[:400]}")
     return {"cells": cells, "error": error}
+
+
+def _written(captured: dict) -> list:
+    """The text written to the captured file descriptors since the last call, as stream outputs; then empty them."""
+    for stream in (sys.__stdout__, sys.__stderr__):
+        if stream is not None:
+            stream.flush()
+    outputs = []
+    for fd, name in ((1, "stdout"), (2, "stderr")):
+        file = captured[fd]
+        file.seek(0)
+        data = file.read()
+        file.seek(0)
+        file.truncate()
+        if data:
+            outputs.append({"output_type": "stream", "name": name, "text": data.decode("utf-8", "replace")})
+    return outputs
 
 
 def _send(client, code: str, silent: bool = False) -> tuple[dict, list]:
