@@ -17,7 +17,7 @@ from scipy.linalg import expm
 
 from ..scenario.graph import Graph
 
-__all__ = ["linear_exact"]
+__all__ = ["linear_exact", "method_of_steps"]
 
 
 def linear_exact(graph: Graph, q0, t_end: float, samples_per_segment: int = 10, tau: float | None = None):
@@ -81,6 +81,52 @@ def _linear_exact(graph, q0_values, q0_shape, t_end, samples_per_segment, tau):
     if P < 1:
         raise ValueError("samples_per_segment must be >= 1")
     n_seg = max(1, math.ceil(t_end / tau - 1e-9))
+
+    def couple(M, j, size):
+        for m, A in mats:
+            src = j - m
+            col = slice(size, size + n) if src < 0 else slice(src * n, (src + 1) * n)
+            M[j * n:(j + 1) * n, col] += A
+
+    return method_of_steps(a0, q0, couple, n_seg, tau, P)
+
+
+def method_of_steps(a0: np.ndarray, q0: np.ndarray, couple, n_seg: int, tau: float, samples_per_segment: int):
+    """The method of steps by matrix exponentials, shared by `linear_exact` and `linear_exact_switching`.
+
+    On segment ``k`` (``t`` in ``[k tau, (k + 1) tau]``) the unknowns are the solution on every segment so far,
+    shifted to the same local time, ``(Y_0, ..., Y_k)``, and the constant initial history ``q(0)``; they obey a
+    linear ODE with a constant block lower-triangular matrix, solved exactly by ``expm``.
+
+    Parameters
+    ----------
+    a0 : ndarray, shape (n, n)
+        The undelayed part (each diagonal block).
+    q0 : ndarray, shape (n,)
+        The constant history and the state at t = 0.
+    couple : callable
+        ``couple(M, j, size)`` adds to ``M`` the delayed terms of block row ``j`` (segment ``j``): the block
+        column ``j - m`` for a delay of ``m`` segments, or the history's columns ``size:size + n`` when
+        ``j - m < 0``.
+    n_seg : int
+        Segments (>= 1).
+    tau : float
+        The segment length (s).
+    samples_per_segment : int
+        Sample points per segment (>= 1).
+
+    Returns
+    -------
+    times : ndarray
+        ``n_seg * samples_per_segment + 1`` sample times, step ``tau / samples_per_segment``.
+    q : ndarray, shape (len(times), n)
+
+    Notes
+    -----
+    The method of steps for the linear network (25)-(27) of Palafox & Spong, exact for delays that are whole
+    multiples of `tau`.
+    """
+    n, P = a0.shape[0], samples_per_segment
     segments: list[np.ndarray] = []  # values at the P + 1 sample points of each finished segment
     starts = [q0]
     for k in range(n_seg):
@@ -88,10 +134,7 @@ def _linear_exact(graph, q0_values, q0_shape, t_end, samples_per_segment, tau):
         M = np.zeros((size + n, size + n))
         for j in range(k + 1):
             M[j * n:(j + 1) * n, j * n:(j + 1) * n] = a0
-            for m, A in mats:
-                src = j - m
-                col = slice(size, size + n) if src < 0 else slice(src * n, (src + 1) * n)
-                M[j * n:(j + 1) * n, col] += A
+            couple(M, j, size)
         E = expm(M * (tau / P))
         z = np.concatenate(starts + [q0])
         vals = [z[k * n:(k + 1) * n].copy()]
@@ -99,8 +142,6 @@ def _linear_exact(graph, q0_values, q0_shape, t_end, samples_per_segment, tau):
             z = E @ z
             vals.append(z[k * n:(k + 1) * n].copy())
         segments.append(np.array(vals))
-        starts = [seg[-1] for seg in segments]
-        starts = [q0] + starts
+        starts = [q0] + [seg[-1] for seg in segments]
     q = np.vstack([segments[0]] + [s[1:] for s in segments[1:]])
-    times = np.arange(q.shape[0]) * (tau / P)
-    return times, q
+    return np.arange(q.shape[0]) * (tau / P), q

@@ -14,10 +14,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
 
 from ..scenario.channels import Channel, TableDelay
 from ..scenario.graph import Graph
+from .exact import method_of_steps
 
 __all__ = ["linear_exact_switching"]
 
@@ -74,27 +74,14 @@ def linear_exact_switching(graph: Graph, q0, t_end: float, tau: float, samples_p
         for j, gain, T in graph.neighbours(k):
             a0[kk, kk] -= gain
             links.append((kk, graph.index(j), gain, _multiples(T, tau, n_seg, f"{j}->{k}")))
-    segments: list[np.ndarray] = []
-    starts = [q0]
-    for k in range(n_seg):
-        size = (k + 1) * n
-        M = np.zeros((size + n, size + n))
-        for j in range(k + 1):
-            M[j * n:(j + 1) * n, j * n:(j + 1) * n] = a0
-            for kk, jj, gain, ms in links:
-                src = j - ms[j]
-                col = size + jj if src < 0 else src * n + jj
-                M[j * n + kk, col] += gain
-        E = expm(M * (tau / P))
-        z = np.concatenate(starts + [q0])
-        vals = [z[k * n:(k + 1) * n].copy()]
-        for _ in range(P):
-            z = E @ z
-            vals.append(z[k * n:(k + 1) * n].copy())
-        segments.append(np.array(vals))
-        starts = [q0] + [seg[-1] for seg in segments]
-    q = np.vstack([segments[0]] + [s[1:] for s in segments[1:]])
-    return np.arange(q.shape[0]) * (tau / P), q
+
+    def couple(M, j, size):
+        for kk, jj, gain, ms in links:
+            src = j - ms[j]
+            col = size + jj if src < 0 else src * n + jj
+            M[j * n + kk, col] += gain
+
+    return method_of_steps(a0, q0, couple, n_seg, tau, P)
 
 
 def _multiples(T, tau: float, n_seg: int, link: str) -> np.ndarray:
