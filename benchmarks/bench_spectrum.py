@@ -129,8 +129,8 @@ def main() -> int:
     for n in args.robots:
         for row in one_evaluation(n):
             print(row, flush=True)
-    print(f"\nStability chart, K in [0.1, 100] 1/s x T in [0.01, 10] s (reduction, order 12, Newton; reference: "
-          f"order 24, every point on its own)\n")
+    print("\nStability chart, K in [0.1, 100] 1/s x T in [0.01, 10] s (reduction, order 12, Newton; reference: "
+          "order 24, every point on its own)\n")
     print("| network | grid | ours: reduction + time scaling | reduction only | full network | max error vs "
           "reference (scaled / per point) | max residual | raw error (unrefined) | 1e-10 met |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
