@@ -489,7 +489,7 @@ def _speed_claim() -> Claim:
         correct_form="Decay rate -alpha(K, T) = -K alpha(1, KT) (time scaling), increasing in K and bounded by "
                      f"ln(1/rho)/T; at the paper's K = 10 1/s, T = 0.5 s it is {-stability_chart([10.0], [0.5], 3)[0, 0]:.6g}"
                      f" 1/s against a ceiling of {rate_ceiling(3) / 0.5:.6g} 1/s.",
-        evidence=f"Spectral abscissa of Fig. 4 (N = 3) along K in [0.1, 1000] 1/s: " + "; ".join(lines)
+        evidence="Spectral abscissa of Fig. 4 (N = 3) along K in [0.1, 1000] 1/s: " + "; ".join(lines)
                  + f". At T = 0: {', '.join(f'{-v:.6g}' for v in a0)} 1/s for K = 1, 10, 100 (linear in K). "
                    f"Time-scaling check |alpha(10, 0.5) - 10 alpha(1, 5)| = {scaling:.1e} 1/s. The bound: dividing "
                    "det(lambda I - A0 - A1 exp(-lambda T)) by K and letting K -> infinity at fixed lambda T leaves "

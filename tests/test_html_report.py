@@ -91,7 +91,7 @@ def test_page_shows_every_figure_with_its_caption_and_pdf(report):
 def test_page_has_scenario_versions_and_typeset_equations(report):
     text = report["index"].read_text(encoding="utf-8")
     assert "delay = 0.5  # s" in text and 'href="section5/run.npz"' in text
-    assert f"<td>numpy</td><td><code>numpy&gt;=" in text and f"<td>{np.__version__}</td>" in text
+    assert "<td>numpy</td><td><code>numpy&gt;=" in text and f"<td>{np.__version__}</td>" in text
     assert text.count("<math ") >= 10, "the printed equations are not typeset as MathML"
     assert "<script src" not in text and "mathjax" not in text.lower()
 

@@ -11,7 +11,7 @@ from teleop_analysis.scenario import paper_graph
 from teleop_analysis.model.dde import network_model
 from teleop_analysis.scenario import Network
 from teleop_analysis.sim import Settings, SimulationDivergedError, build_plan, simulate
-from teleop_analysis.sim.batch import horizon_function, sensitivity, sweep
+from teleop_analysis.sim.batch import sensitivity, sweep
 from teleop_analysis.sim.exact import linear_exact
 from teleop_analysis.sim.methods._phi import nodes, weights_function
 from teleop_analysis.sim.methods._phi import reference_weights as _weights
