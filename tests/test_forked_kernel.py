@@ -195,3 +195,20 @@ def test_fork_is_refused_where_other_threads_run_and_bad_kernel_names_are_refuse
     with pytest.raises(ValueError, match="kernel must be one of jupyter, fork, auto, got 'thread'"):
         render_notebook(_notebook(tmp_path, ["1"]), tmp_path, kernel="thread")
     assert KERNELS == ("jupyter", "fork", "auto")
+
+
+def test_auto_runs_a_notebook_in_jupyter_when_the_forked_kernel_itself_fails(tmp_path, monkeypatch):
+    from teleop_analysis.report import forked_kernel
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("the notebook's kernel failed: ImportError: no in-process kernel here")
+
+    monkeypatch.setattr(forked_kernel, "available", lambda: True)
+    monkeypatch.setattr(forked_kernel, "preload", lambda nb: None)
+    monkeypatch.setattr(forked_kernel, "execute", broken)
+    path = _notebook(tmp_path, ["print('ran anyway')"])
+    with pytest.warns(RuntimeWarning, match="nb.ipynb: the forked kernel failed .* running it in a Jupyter kernel"):
+        page = render_notebook(path, tmp_path / "auto", kernel="auto")
+    assert page.kernel == "jupyter" and page.error is None and "ran anyway" in page.html.read_text()
+    with pytest.raises(RuntimeError, match="no in-process kernel here"):  # asked for by name: no fall-back
+        render_notebook(path, tmp_path / "fork", kernel="fork")

@@ -26,6 +26,7 @@ import shutil
 import tempfile
 import time
 import traceback
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -154,7 +155,8 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600, ke
         Where the cells run: ``"jupyter"``, a new Jupyter kernel process (nbclient), as a reader's Jupyter runs
         them; ``"fork"``, an in-process IPython kernel in a forked child of this process, which shares the
         modules this process has imported (`teleop_analysis.report.forked_kernel`; the same outputs, without a
-        kernel's start and imports); ``"auto"``, ``"fork"`` where this process can fork, else ``"jupyter"``.
+        kernel's start and imports); ``"auto"``, ``"fork"`` where this process can fork, else ``"jupyter"``, and
+        ``"jupyter"`` again, with a ``RuntimeWarning``, if the forked kernel itself fails.
 
     Returns
     -------
@@ -177,6 +179,7 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600, ke
         raise ValueError(f"timeout must be a positive number of seconds, got {timeout}")
     if kernel not in KERNELS:
         raise ValueError(f"kernel must be one of {', '.join(KERNELS)}, got {kernel!r}")
+    fallback = kernel == "auto"
     if kernel == "auto":
         kernel = "fork" if forked_kernel.available() else "jupyter"
     outdir = Path(outdir)
@@ -191,8 +194,15 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600, ke
     workdir = Path(tempfile.mkdtemp(prefix=f"nb-{path.stem}-"))
     try:
         if kernel == "fork":
-            error = forked_kernel.execute(nb, workdir, timeout, preamble=_FIGURE_FORMATTER)
-        else:
+            try:
+                error = forked_kernel.execute(nb, workdir, timeout, preamble=_FIGURE_FORMATTER)
+            except RuntimeError as exc:  # the kernel itself failed, not a cell (a cell's error is returned)
+                if not fallback:
+                    raise
+                warnings.warn(f"notebook {path.name}: the forked kernel failed ({exc}); running it in a Jupyter "
+                              "kernel", RuntimeWarning, stacklevel=2)
+                kernel, nb = "jupyter", nbformat.read(path, as_version=4)
+        if kernel == "jupyter":
             error = _execute_in_jupyter(nb, workdir, timeout)
     finally:
         coalesce_streams(nb)
