@@ -212,3 +212,32 @@ def test_auto_runs_a_notebook_in_jupyter_when_the_forked_kernel_itself_fails(tmp
     assert page.kernel == "jupyter" and page.error is None and "ran anyway" in page.html.read_text()
     with pytest.raises(RuntimeError, match="no in-process kernel here"):  # asked for by name: no fall-back
         render_notebook(path, tmp_path / "fork", kernel="fork")
+
+
+def test_an_interrupted_parent_takes_its_notebook_process_with_it(tmp_path):
+    path = _notebook(tmp_path, ["import os, time\nopen('child.pid', 'w').write(str(os.getpid()))\ntime.sleep(60)"])
+    got = _run(f"""
+        import json, os, signal, time
+        from pathlib import Path
+        import nbformat
+        from teleop_analysis.report import forked_kernel
+
+        def interrupt(signum, frame):
+            raise KeyboardInterrupt
+        signal.signal(signal.SIGALRM, interrupt)
+        signal.alarm(4)  # Ctrl-C while the child sleeps in its cell (an alarm is not inherited by a fork)
+        start = time.perf_counter()
+        try:
+            forked_kernel.execute(nbformat.read({str(path)!r}, as_version=4), {str(tmp_path)!r}, 120)
+            outcome = "finished"
+        except KeyboardInterrupt:
+            outcome = "interrupted"
+        pid = int(Path({str(tmp_path / "child.pid")!r}).read_text())
+        try:
+            os.kill(pid, 0)
+            alive = True
+        except ProcessLookupError:
+            alive = False
+        print(json.dumps([outcome, alive, time.perf_counter() - start < 30]))
+        """, tmp_path)
+    assert got == ["interrupted", False, True]

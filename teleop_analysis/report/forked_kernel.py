@@ -16,7 +16,7 @@ imported again, so a warning such a module emits *when imported* is not repeated
 
 `available` says whether this process may fork (Linux, and a single thread: forking a process whose other threads
 hold locks can deadlock the child); `execute` runs the notebook. The report's notebook pages are the
-same bytes whether their notebooks ran here or in a Jupyter kernel (``tests/test_html_report.py`` compares).
+same bytes whether their notebooks ran here or in a Jupyter kernel (``tests/test_forked_kernel.py`` compares).
 """
 
 from __future__ import annotations
@@ -136,7 +136,13 @@ def execute(nb, workdir: Path | str, timeout: int, preamble: str = "") -> str | 
     # Objects of this process stay where they are in the child: its collector does not walk (and so copy) them
     # (the recipe of the `gc.freeze` documentation); this process gets them back right after the fork.
     gc.freeze()
-    pid = os.fork()
+    try:
+        pid = os.fork()
+    except OSError:
+        gc.unfreeze()
+        os.close(read_end)
+        os.close(write_end)
+        raise
     if pid != 0:
         gc.unfreeze()
     if pid == 0:  # the child: never return into the caller's code
@@ -153,8 +159,13 @@ def execute(nb, workdir: Path | str, timeout: int, preamble: str = "") -> str | 
         finally:
             os._exit(status)
     os.close(write_end)
-    with os.fdopen(read_end, "rb") as pipe:
-        data = pipe.read()
+    try:
+        with os.fdopen(read_end, "rb") as pipe:
+            data = pipe.read()
+    except BaseException:  # interrupted (Ctrl-C): the child goes too, and is reaped
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise
     _, status = os.waitpid(pid, 0)
     if not data:
         how = (f"was killed by signal {os.WTERMSIG(status)}" if os.WIFSIGNALED(status)
