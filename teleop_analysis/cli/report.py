@@ -34,7 +34,8 @@ def add_parser(sub) -> None:
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
     p.add_argument("--skip-notebooks", action="store_true",
                    help="do not execute the notebooks (the page then links none)")
-    p.add_argument("--jobs", type=int, default=2, help="notebooks executed at once (default 2)")
+    p.add_argument("--jobs", type=int, default=2,
+                   help="processes that run the report's tasks: claims, figures, runs, notebooks (default 2)")
     p.add_argument("--notebooks", type=Path, default=None, metavar="DIR",
                    help="the notebooks to execute (default: the notebooks/ folder of the source checkout)")
     p.add_argument("--kernel", choices=("auto", "fork", "jupyter"), default="auto",
