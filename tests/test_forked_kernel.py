@@ -241,3 +241,19 @@ def test_an_interrupted_parent_takes_its_notebook_process_with_it(tmp_path):
         print(json.dumps([outcome, alive, time.perf_counter() - start < 30]))
         """, tmp_path)
     assert got == ["interrupted", False, True]
+
+
+def test_a_project_notebook_renders_the_same_page_in_both_kernels(tmp_path):
+    # the package's own figures (drawn in the report style) through the inline backend, and its claims
+    path = Path(__file__).resolve().parents[1] / "notebooks" / "01_kinematics.ipynb"
+    got = _run(f"""
+        import json
+        from pathlib import Path
+        from teleop_analysis.report.page import render_notebook
+        page = render_notebook(Path({str(path)!r}), Path("fork"), kernel="fork")
+        print(json.dumps([page.error, page.kernel]))
+        """, tmp_path)
+    assert got == [None, "fork"]
+    reference = render_notebook(path, tmp_path / "jupyter", kernel="jupyter")
+    assert reference.error is None
+    assert (tmp_path / "fork" / path.with_suffix(".html").name).read_bytes() == reference.html.read_bytes()

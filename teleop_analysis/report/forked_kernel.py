@@ -12,7 +12,10 @@ Text written to the process's file descriptors (by C code, a subprocess, ``os.wr
 after its other outputs, as a Jupyter kernel captures it.
 
 One difference from a new kernel remains, by design: a module this process imported before forking is not
-imported again, so a warning such a module emits *when imported* is not repeated in the notebook.
+imported again, so what such a module does *when imported* is not repeated in the notebook: a warning it emits
+is not shown, and a matplotlib setting it changes is reset with the others (the package changes none: its
+figures draw inside `teleop_analysis.figures.styled`; ``tests/test_forked_kernel.py`` renders a project notebook
+both ways and compares the bytes).
 
 `available` says whether this process may fork (Linux, and a single thread: forking a process whose other threads
 hold locks can deadlock the child); `execute` runs the notebook. The report's notebook pages are the
