@@ -111,8 +111,10 @@ def _simplify_hard(e: sp.Basic) -> sp.Basic:
     """Simplify with a few strategies; return 0 as soon as one proves it."""
     if e == 0:
         return sp.Integer(0)
-    for step in (sp.simplify, lambda x: sp.trigsimp(sp.expand_trig(x)), lambda x: sp.simplify(sp.expand(x))):
-        e2 = step(e)
-        if e2 == 0:
+    simplified = sp.simplify(e)  # also what is returned when no strategy proves zero
+    if simplified == 0:
+        return sp.Integer(0)
+    for step in (lambda x: sp.trigsimp(sp.expand_trig(x)), lambda x: sp.simplify(sp.expand(x))):
+        if step(e) == 0:
             return sp.Integer(0)
-    return sp.simplify(e)
+    return simplified

@@ -168,7 +168,7 @@ def _eq19_singular() -> Claim:
 def _eq19_direction() -> Claim:
     m = potential_model()
     band_grad = sp.Matrix([e.args[0][0] for e in m.gradient])
-    radial = sp.factor(sp.simplify((-(band_grad.T * m.offset))[0]))
+    radial = sp.factor((-(band_grad.T * m.offset))[0])  # a rational function: factor is its canonical form
     on_band = sp.simplify(radial.subs({x_f: x_obs + sp.sqrt(r_av**2 + _a), y_f: y_obs})
                           .subs(R_det, sp.sqrt(r_av**2 + _a + _b)))
     positive = bool(on_band.is_positive)
