@@ -18,16 +18,56 @@ def test_verify_json_prints_the_documented_schema_and_a_subset_writes_no_file(tm
 
 
 def test_verify_writes_the_whole_ledger(tmp_path, capsys, ledger):
+    # the default: two worker processes; the same ledger as this process computes, in paper order
     assert main(["verify", "--json", "--out", str(tmp_path)]) == 0
-    data = json.loads(capsys.readouterr().out)
-    assert json.loads((tmp_path / "claims.json").read_text()) == data and len(data["claims"]) == len(ledger)
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert json.loads((tmp_path / "claims.json").read_text()) == data
+    assert [c["id"] for c in data["claims"]] == [c.id for c in ledger]
+    assert data == json.loads(ledger.to_json())
     assert "`eq3`" in (tmp_path / "claims.md").read_text()
+    assert "checking 14 derivation modules on 2 processes" in captured.err
+    assert sorted((tmp_path / "certificates").glob("*.json")), "the certificates the claims cite"
 
 
-def test_verify_table_ends_with_the_summary(tmp_path, capsys):
-    assert main(["verify", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
-    assert "eq6-ges" in out and "claims:" in out.strip().splitlines()[-1]
+def test_verify_table_ends_with_the_summary_and_tells_each_module_on_stderr(tmp_path, capsys, monkeypatch):
+    import os
+
+    from teleop_analysis.cache import ENV
+
+    monkeypatch.delenv(ENV, raising=False)
+    assert main(["verify", "--out", str(tmp_path), "--jobs", "1"]) == 0
+    captured = capsys.readouterr()
+    assert "eq6-ges" in captured.out and "claims:" in captured.out.strip().splitlines()[-1]
+    assert "checked  kinematics" in captured.err and "checked  time_varying_delay" in captured.err
+    assert "checked" not in captured.out, "standard output holds only the table"
+    assert ENV not in os.environ, "the cache setting is not left in the caller's environment"
+
+
+def test_verify_shares_the_reports_cache_while_it_runs(tmp_path, capsys, monkeypatch):
+    import os
+
+    from teleop_analysis.cache import ENV
+    from teleop_analysis.cli import tasks
+
+    seen = []
+
+    def tasks_seen(tasks, out, jobs, kernel="auto"):
+        seen.append((os.environ.get(ENV), os.environ.get("OPENBLAS_NUM_THREADS"), jobs))
+        for kind, name in tasks:
+            yield kind, name, (), 0.0  # a module without claims: only what the workers would see is tested
+
+    monkeypatch.delenv(ENV, raising=False)
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setattr(tasks, "run_tasks", tasks_seen)
+    assert main(["verify", "--out", str(tmp_path), "--jobs", "3"]) == 0
+    assert seen == [(str((tmp_path / ".cache").resolve()), "1", 3)]
+    assert ENV not in os.environ and "OPENBLAS_NUM_THREADS" not in os.environ
+
+
+def test_verify_refuses_no_processes(tmp_path, capsys):
+    assert main(["verify", "--out", str(tmp_path), "--jobs", "0"]) == 2
+    assert "--jobs must be >= 1, got 0" in capsys.readouterr().err
 
 
 def test_unknown_claim_id_is_one_clear_line_before_any_work(tmp_path, capsys, monkeypatch):
@@ -79,7 +119,7 @@ def test_version(capsys):
 
 
 def test_the_report_gives_its_processes_one_blas_thread_and_keeps_a_value_the_user_set():
-    from teleop_analysis.cli.report import BLAS_THREADS, one_blas_thread
+    from teleop_analysis.cli.tasks import BLAS_THREADS, one_blas_thread
 
     env = {"OPENBLAS_NUM_THREADS": "4", "PATH": "/bin"}
     added = one_blas_thread(env)

@@ -7,7 +7,7 @@ import nbformat
 import pytest
 
 from teleop_analysis import cache
-from teleop_analysis.cli import report
+from teleop_analysis.cli import tasks
 
 
 @pytest.fixture
@@ -19,7 +19,7 @@ def out(tmp_path, monkeypatch):
 
 
 def test_a_figure_is_drawn_once_and_copied_back_the_same_bytes(out, monkeypatch):
-    kind, name, result, _ = report._task("figure", "kinematics_convergence", str(out))
+    kind, name, result, _ = tasks.run_task("figure", "kinematics_convergence", str(out))
     assert (kind, name, result) == ("figure", "kinematics_convergence", "drew")
     drawn = {p.name: p.read_bytes() for p in (out / "figures").iterdir()}
     assert sorted(drawn) == ["kinematics_convergence.pdf", "kinematics_convergence.png"]
@@ -30,7 +30,7 @@ def test_a_figure_is_drawn_once_and_copied_back_the_same_bytes(out, monkeypatch)
         raise AssertionError("the figure was drawn again")
 
     monkeypatch.setattr("teleop_analysis.report.draw_figure", no_drawing)
-    assert report._task("figure", "kinematics_convergence", str(out))[2] == "cached"
+    assert tasks.run_task("figure", "kinematics_convergence", str(out))[2] == "cached"
     assert {p.name: p.read_bytes() for p in (out / "figures").iterdir()} == drawn
 
 
@@ -43,12 +43,12 @@ def _notebook(path, text):
 
 def test_a_notebook_page_is_reused_until_the_notebook_changes(out, tmp_path):
     path = _notebook(tmp_path / "01_tiny.ipynb", "first words")
-    first = report._task("notebook", str(path), str(out), "jupyter")[2]
+    first = tasks.run_task("notebook", str(path), str(out), "jupyter")[2]
     assert first.error is None and first.kernel == "jupyter" and "first words" in first.html.read_text()
-    again = report._task("notebook", str(path), str(out), "jupyter")[2]
+    again = tasks.run_task("notebook", str(path), str(out), "jupyter")[2]
     assert again.kernel == "cache" and again.html.read_bytes() == first.html.read_bytes()
     _notebook(path, "edited words")
-    edited = report._task("notebook", str(path), str(out), "jupyter")[2]
+    edited = tasks.run_task("notebook", str(path), str(out), "jupyter")[2]
     assert edited.kernel == "jupyter" and "edited words" in edited.html.read_text()
 
 
@@ -58,6 +58,6 @@ def test_a_failing_notebook_is_not_stored(out, tmp_path):
     nb.cells = [nbformat.v4.new_code_cell("raise RuntimeError('the solver did not converge')")]
     nbformat.write(nb, path)
     for _ in range(2):  # executed both times: a failure may not repeat (a time-out, a full disk)
-        page = report._task("notebook", str(path), str(out), "jupyter")[2]
+        page = tasks.run_task("notebook", str(path), str(out), "jupyter")[2]
         assert page.kernel == "jupyter" and "the solver did not converge" in page.error
     assert not list((tmp_path / "cache").glob("notebook.02_failing.*"))

@@ -3,19 +3,16 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import time
 from pathlib import Path
 
 from ..cache import ENV
 from ..files import write_text
+from .tasks import one_blas_thread, run_tasks
 from .verify import DEFAULT_OUT
 
-__all__ = ["add_parser", "report_section5", "build", "INCOMPLETE", "BLAS_THREADS", "one_blas_thread"]
-
-BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-"""The variables that set the threads of numpy's BLAS, each set to 1 for the report's processes."""
+__all__ = ["add_parser", "build", "INCOMPLETE"]
 
 INCOMPLETE = "INCOMPLETE"
 """The marker file a report folder holds while its page is not written yet."""
@@ -44,52 +41,6 @@ def add_parser(sub) -> None:
                         "start and imports); jupyter, a new Jupyter kernel each, as a reader's Jupyter runs "
                         "them; auto (default), fork where the worker can fork, else jupyter")
     p.set_defaults(func=run)
-
-
-def report_section5(outdir: Path, animation: bool = True) -> list[Path]:
-    """Save the paper's Section V run (and its potential-free twin) under ``outdir/section5`` and write the GIF.
-
-    Parameters
-    ----------
-    outdir : pathlib.Path
-        The report folder (with its ``figures`` folder already written).
-    animation : bool
-        Also write the animation into ``outdir/figures``.
-
-    Returns
-    -------
-    list of pathlib.Path
-        The files written.
-    """
-    from ..figures.section5 import write_animation
-    from ..section5 import paper_run
-
-    folder = outdir / "section5"
-    folder.mkdir(parents=True, exist_ok=True)
-    run = paper_run().results
-    twin = dataclasses.replace(paper_run(free=True).results, twin_of=run.run_id)  # paired as `simulate` pairs them
-    files = [run.save(folder / "paper_section5.npz"), twin.save(folder / "paper_section5.free.npz")]
-    if animation:
-        files.append(write_animation(outdir / "figures", captions=False))
-    return files
-
-
-def one_blas_thread(environ) -> dict:
-    """Set each of `BLAS_THREADS` to ``"1"`` in `environ` where it is not set; return what was set.
-
-    Parameters
-    ----------
-    environ : MutableMapping
-        ``os.environ`` (inherited by the report's worker processes and notebook kernels).
-
-    Returns
-    -------
-    dict
-        The variables this call set.
-    """
-    added = {var: "1" for var in BLAS_THREADS if var not in environ}
-    environ.update(added)
-    return added
 
 
 def notebook_folder(given: Path | None) -> Path:
@@ -238,7 +189,7 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
         yield from [("notebook", str(p)) for p in notebooks if p not in free]
 
     claims, pages, work = {}, {}, 0.0
-    for kind, name, result, seconds in _execute(tasks(), out, jobs, kernel):
+    for kind, name, result, seconds in run_tasks(tasks(), out, jobs, kernel):
         work += seconds
         if kind == "claims":
             claims[name] = result
@@ -266,101 +217,3 @@ def _shows_claims(path: Path) -> bool:
     return "teleop_analysis.derivations" in path.read_text(encoding="utf-8")
 
 
-def _execute(tasks, out, jobs, kernel):
-    """Run `tasks` (see `_task`) on `jobs` processes, yielding each result as it is done."""
-    if jobs == 1:
-        for task in tasks:
-            yield _task(*task, str(out), kernel)
-        return
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_headless) as pool:
-        futures = [pool.submit(_task, *task, str(out), kernel) for task in tasks]
-        try:
-            for future in as_completed(futures):
-                yield future.result()
-        except BaseException:
-            for future in futures:
-                future.cancel()
-            raise
-
-
-class _Failed(Exception):
-    """A notebook whose page shows an error: not stored in the cache (the next report executes it again)."""
-
-    def __init__(self, page):
-        super().__init__(page.error)
-        self.page = page
-
-
-def _notebook_page(path: Path, folder: Path, kernel: str):
-    """The notebook's page: executed and rendered, or read from the cache of an earlier run of the same notebook
-    and code (the entry's name carries a hash of the notebook's bytes)."""
-    import hashlib
-
-    from ..cache import cached_files
-    from ..report.page import NotebookPage, render_failure, render_notebook
-
-    start = time.perf_counter()
-    pages = []
-
-    def produce(dest):
-        try:
-            page = render_notebook(path, dest, kernel=kernel)
-        except Exception as exc:  # noqa: BLE001 - the kernel itself failed: the page says so, the report goes on
-            page = render_failure(path, dest, exc)
-        if page.error:
-            raise _Failed(page)
-        pages.append(page)
-        return [page.html]
-
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
-    try:
-        (html,) = cached_files(f"notebook.{path.stem}.{digest}", produce, folder)
-    except _Failed as failed:
-        return failed.page
-    return pages[0] if pages else NotebookPage(path, html, time.perf_counter() - start, None, "cache")
-
-
-def _headless() -> None:
-    """Start a worker: figures drawn off-screen; the warning filters a forked notebook kernel starts with."""
-    from ..report import forked_kernel  # noqa: F401 - imported first, so it records the interpreter's filters
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-
-
-def _task(kind: str, name: str, out: str, kernel: str = "auto"):
-    """One task of phase 1, in a worker: ``(kind, name, result, seconds)``."""
-    start = time.perf_counter()
-    result = None
-    if kind == "runs":
-        from ..section5 import paper_run
-        from ..varying_delay import section5_runs
-
-        paper_run(), paper_run(free=True)
-        section5_runs("loss"), section5_runs("bursty")  # the ledger, two figures and notebook 10 show them
-    elif kind == "claims":
-        import importlib
-
-        from ..derivations import claims_of, write_certificates
-
-        result = tuple(claims_of(importlib.import_module(name)).values())
-        write_certificates(Path(out), [name])  # the files its claims name, under <out>/certificates, if any
-    elif kind == "figure":
-        from ..cache import cached_files
-        from ..figures import report_figures
-        from ..report import draw_figure
-
-        spec = next(s for s in report_figures() if s.name == name)
-        drawn = []
-        cached_files(f"figure.{name}", lambda folder: drawn.append(1) or draw_figure(spec, folder).files,
-                     Path(out) / "figures")
-        result = "drew" if drawn else "cached"
-    elif kind == "notebook":
-        result = _notebook_page(Path(name), Path(out) / "notebooks", kernel)
-    else:
-        report_section5(Path(out))
-    return kind, name, result, time.perf_counter() - start

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 __all__ = ["add_parser", "DEFAULT_OUT"]
@@ -26,19 +27,63 @@ def add_parser(sub) -> None:
     p.add_argument("--out", type=Path, default=DEFAULT_OUT,
                    help=f"folder for claims.json and claims.md of the whole ledger (default {DEFAULT_OUT}); with "
                         "--id nothing is written, so the files always hold every claim")
+    p.add_argument("--jobs", type=int, default=2,
+                   help="processes that run the derivation modules of the whole ledger (default 2)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``verify``: compute the ledger, write it (and the certificates it cites) under ``args.out``, print it."""
-    from ..derivations import collect, write_certificates
-    from ..report import check_outdir, write_ledger
+    """Run ``verify``: compute the ledger, write it (and the certificates it cites) under ``args.out``, print it.
 
-    if args.ids is None:
-        check_outdir(args.out, create=True)  # before the ledger's minute of work
-    ledger = collect(args.ids)
-    if args.ids is None:
+    Each module's claims are told on standard error as they are done (standard output holds only the table or
+    the JSON). The whole ledger runs on ``--jobs`` processes and shares the report's cache (``OUT/.cache``):
+    after a report it is read back, and a report after it reuses it. With ``--id`` only the modules that hold
+    the ids run, in this process, and nothing is written.
+    """
+    from ..derivations import collect
+    from ..report import write_ledger
+
+    if args.jobs < 1:
+        raise ValueError(f"--jobs must be >= 1, got {args.jobs}")
+    if args.ids is not None:
+        ledger = collect(args.ids, progress=_progress)
+    else:
+        ledger = _whole_ledger(args.out, args.jobs)
         write_ledger(ledger, args.out)
-        write_certificates(args.out)  # the files the claims cite, next to claims.json (computed once, cached)
     print(ledger.to_json() if args.json else ledger.to_table(), end="" if args.json else "\n")
     return 0
+
+
+def _whole_ledger(out: Path, jobs: int):
+    """Every module's claims, on `jobs` processes, with their certificates written under `out`."""
+    import os
+
+    from ..cache import ENV
+    from ..claims import Ledger
+    from ..derivations import modules
+    from ..report import check_outdir
+    from . import tasks
+
+    out = check_outdir(out, create=True)  # before the ledger's seconds of work
+    names = [m.__name__ for m in modules()]
+    print(f"checking {len(names)} derivation modules on {jobs} process{'es' if jobs > 1 else ''}",
+          file=sys.stderr, flush=True)
+    saved = {var: os.environ.get(var) for var in (ENV, *tasks.BLAS_THREADS)}
+    os.environ.setdefault(ENV, str((out / ".cache").resolve()))  # the report's cache, for the workers too
+    tasks.one_blas_thread(os.environ)
+    claims = {}
+    try:
+        for _, name, result, seconds in tasks.run_tasks([("claims", n) for n in names], out, jobs):
+            claims[name] = result  # each task also wrote the certificates its claims cite
+            _progress(name.rsplit(".", 1)[-1], len(result), seconds)
+    finally:
+        for var, value in saved.items():  # a caller's environment (the tests call `main`) is left as it was
+            if value is None:
+                os.environ.pop(var, None)
+            else:
+                os.environ[var] = value
+    return Ledger(c for n in names for c in claims[n])
+
+
+def _progress(module: str, n_claims: int, seconds: float) -> None:
+    print(f"  checked  {module:<28} {seconds:6.1f} s  {n_claims:>3} claims", file=sys.stderr, flush=True)
