@@ -56,12 +56,14 @@ def test_verify_shares_the_reports_cache_while_it_runs(tmp_path, capsys, monkeyp
         seen.append((os.environ.get(ENV), os.environ.get("OPENBLAS_NUM_THREADS"), jobs))
         for kind, name in tasks:
             yield kind, name, (), 0.0  # a module without claims: only what the workers would see is tested
+            if kind == "runs":
+                seen.append("runs first")
 
     monkeypatch.delenv(ENV, raising=False)
     monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
     monkeypatch.setattr(tasks, "run_tasks", tasks_seen)
     assert main(["verify", "--out", str(tmp_path), "--jobs", "3"]) == 0
-    assert seen == [(str((tmp_path / ".cache").resolve()), "1", 3)]
+    assert seen == [(str((tmp_path / ".cache").resolve()), "1", 3), "runs first"]
     assert ENV not in os.environ and "OPENBLAS_NUM_THREADS" not in os.environ
 
 

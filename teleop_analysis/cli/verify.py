@@ -73,7 +73,12 @@ def _whole_ledger(out: Path, jobs: int):
     tasks.one_blas_thread(os.environ)
     claims = {}
     try:
-        for _, name, result, seconds in tasks.run_tasks([("claims", n) for n in names], out, jobs):
+        # the Section V runs first: two modules' claims read them, on either process, from the cache
+        todo = [("runs", "section5")] + [("claims", n) for n in names]
+        for kind, name, result, seconds in tasks.run_tasks(todo, out, jobs):
+            if kind == "runs":
+                print(f"  ran      {'the Section V runs':<28} {seconds:6.1f} s", file=sys.stderr, flush=True)
+                continue
             claims[name] = result  # each task also wrote the certificates its claims cite
             _progress(name.rsplit(".", 1)[-1], len(result), seconds)
     finally:
