@@ -118,8 +118,13 @@ def test_auto_is_a_rule_over_the_registry():
     ({"method": {"name": "expo-graded", "degree": 13}}, r"expo-graded\.degree must be an integer from 2 to 12"),
     ({"level": "nonlinear"}, r"the full unicycle network is called 'unicycle'"),
     ({"stepp": 0.01}, r"simulation: unknown key\(s\) \['stepp'\]; known: \['horizon', 'step'"),
+    ({"save_every": True}, r"settings\.save_every must be an integer >= 1, got True"),
+    ({"horizon": True}, r"settings\.horizon must be a finite number > 0"),
+    ({"method": {"name": "dp8", "substeps": True}}, r"dp8\.substeps must be an integer >= 1, got True"),
+    ({"method": {"name": "varying", "grading": float("inf")}}, r"varying\.grading must be a finite number >= 0"),
+    ({"method": {"name": "gauss2", "newton_tol": False}}, r"gauss2\.newton_tol must be a finite number > 0"),
 ], ids=["bool-string", "bool-int", "int", "number-string", "nan", "method", "table-name", "degree", "level",
-        "typo"])
+        "typo", "true-as-int", "true-as-number", "option-true-as-int", "option-inf", "option-false-as-number"])
 def test_bad_settings_name_the_field(table, match):
     with pytest.raises(ValueError, match=match):
         Settings.from_mapping(table)

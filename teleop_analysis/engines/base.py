@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, ClassVar, Iterator, Mapping, Sequence
 
 import casadi as ca
 import numpy as np
+
+from ..scenario.schema import is_finite_number, is_integer
 
 __all__ = ["Engine", "Job", "Chunk", "deserialisations"]
 
@@ -229,7 +230,7 @@ def check_count(value, name: str, minimum: int = 1) -> int:
     -------
     int
     """
-    if not (isinstance(value, int) and not isinstance(value, bool) and value >= minimum):
+    if not (is_integer(value) and value >= minimum):
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return value
 
@@ -250,6 +251,6 @@ def check_seconds(value, name: str) -> float | None:
     """
     if value is None:
         return None
-    if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
+    if not (is_finite_number(value) and value > 0):
         raise ValueError(f"{name} must be a number of seconds > 0, got {value!r}")
     return float(value)

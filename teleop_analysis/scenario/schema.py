@@ -16,12 +16,42 @@ The ``[simulation]`` table holds numerical settings, which belong to the simulat
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Mapping
 
 from .errors import ScenarioError
 
-__all__ = ["Key", "Table", "SCHEMA", "TOP", "DELAY_KINDS", "describe", "top_level_tables"]
+__all__ = ["Key", "Table", "SCHEMA", "TOP", "DELAY_KINDS", "describe", "top_level_tables", "is_integer",
+           "is_finite_number"]
+
+
+def is_integer(value) -> bool:
+    """Whether `value` is an int (``True`` is not: an option set to true must not read as 1).
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def is_finite_number(value) -> bool:
+    """Whether `value` is a finite int or float (not a bool, not nan or inf).
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    bool
+    """
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 @dataclass(frozen=True)

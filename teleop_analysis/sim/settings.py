@@ -10,12 +10,11 @@ number must be a number. A method's own options live with the method (``ExpoGrad
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
 from ..scenario.network import LEVELS
-from ..scenario.schema import Key, Table
+from ..scenario.schema import Key, Table, is_finite_number, is_integer
 from .methods import method_names, resolve
 
 __all__ = ["Settings", "SIMULATION_TABLE"]
@@ -72,9 +71,9 @@ class Settings:
     def __post_init__(self) -> None:
         object.__setattr__(self, "method", resolve(self.method))
         for name in ("horizon", "divergence_limit"):
-            if not _number(getattr(self, name)) or not getattr(self, name) > 0:
+            if not is_finite_number(getattr(self, name)) or not getattr(self, name) > 0:
                 raise ValueError(f"settings.{name} must be a finite number > 0, got {getattr(self, name)!r}")
-        if self.step is not None and not (_number(self.step) and self.step > 0):
+        if self.step is not None and not (is_finite_number(self.step) and self.step > 0):
             raise ValueError(f"settings.step must be a finite number > 0 s, got {self.step!r}")
         if self.step is not None and self.horizon < self.step * (1 - 1e-12):
             raise ValueError(f"settings.horizon = {self.horizon} s is shorter than one step ({self.step} s)")
@@ -86,7 +85,7 @@ class Settings:
                 raise ValueError(f"settings.{name} must be true or false, got {getattr(self, name)!r}")
         for name in ("save_every", "segment_steps"):
             value = getattr(self, name)
-            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+            if not (is_integer(value) and value >= 1):
                 raise ValueError(f"settings.{name} must be an integer >= 1, got {value!r}")
 
     @classmethod
@@ -123,10 +122,6 @@ class Settings:
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "progress"}
         out["method"] = {"name": self.method.name, **self.method.options()}
         return out
-
-
-def _number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 SIMULATION_TABLE = Table("simulation", (

@@ -59,6 +59,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Mapping
 
+from ...scenario.schema import is_finite_number
 from .base import Method, Plan
 from .expo import Expo
 from .expo_graded import ExpoGraded, GradedPlan
@@ -94,7 +95,7 @@ class Auto:
 
     def __post_init__(self) -> None:
         value = self.stiffness_switch
-        if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
+        if not (is_finite_number(value) and value > 0):
             raise ValueError(f"auto.stiffness_switch must be a finite number > 0, got {value!r}")
 
     def __str__(self) -> str:

@@ -49,6 +49,7 @@ from typing import ClassVar
 import casadi as ca
 import numpy as np
 
+from ...scenario.schema import is_finite_number, is_integer
 from ..inputs import exogenous_values, history_values
 from ..window import Columns, rows
 from ._phi import nodes, numeric_weights, weights_function
@@ -222,7 +223,7 @@ class ExpoGraded(Method):
         return self.degree
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.degree, int) and not isinstance(self.degree, bool) and 2 <= self.degree <= 12):
+        if not (is_integer(self.degree) and 2 <= self.degree <= 12):
             raise ValueError(f"expo-graded.degree must be an integer from 2 to 12 (the Lagrange degree), got "
                              f"{self.degree!r}")
         pairs = self.mesh_rates
@@ -230,8 +231,7 @@ class ExpoGraded(Method):
         clean = []
         for pair in pairs if ok else ():
             if not (isinstance(pair, (tuple, list)) and len(pair) == 2
-                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
-                            for v in pair)):
+                    and all(is_finite_number(v) and v > 0 for v in pair)):
                 ok = False
                 break
             clean.append((float(pair[0]), float(pair[1])))

@@ -13,6 +13,7 @@ from typing import ClassVar
 
 import casadi as ca
 
+from ...scenario.schema import is_finite_number, is_integer
 from ._hermite import hermite, split_history
 from .uniform import UniformStepMethod
 
@@ -47,11 +48,9 @@ class Gauss2(UniformStepMethod):
     stage_offsets: ClassVar[tuple] = (*GAUSS_C, 1.0)
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.newton_tol, (int, float)) and not isinstance(self.newton_tol, bool)
-                and math.isfinite(self.newton_tol) and self.newton_tol > 0):
+        if not (is_finite_number(self.newton_tol) and self.newton_tol > 0):
             raise ValueError(f"gauss2.newton_tol must be a finite number > 0, got {self.newton_tol!r}")
-        if not (isinstance(self.newton_max_iter, int) and not isinstance(self.newton_max_iter, bool)
-                and self.newton_max_iter >= 1):
+        if not (is_integer(self.newton_max_iter) and self.newton_max_iter >= 1):
             raise ValueError(f"gauss2.newton_max_iter must be an integer >= 1, got {self.newton_max_iter!r}")
 
     def failure(self, message: str) -> str:

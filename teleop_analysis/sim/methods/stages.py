@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 
 from ...model.potential import SafeGradientFunction
+from ...scenario.schema import is_integer
 from ..grid import check_memory
 from ..inputs import history_values
 from ..window import Columns, rows
@@ -84,7 +85,7 @@ class DP8(Method):
     def __post_init__(self) -> None:
         for name, low in (("substeps", 1), ("depth", 0)):
             v = getattr(self, name)
-            if not (isinstance(v, int) and not isinstance(v, bool) and v >= low):
+            if not (is_integer(v) and v >= low):
                 raise ValueError(f"dp8.{name} must be an integer >= {low}, got {v!r}")
 
     def build(self, model, grid, generated, settings) -> "StagePlan":

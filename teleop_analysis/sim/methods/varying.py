@@ -40,6 +40,7 @@ import numpy as np
 import sympy as sp
 
 from ...scenario.channels import Channel, PacketLossChannel, delay_kind
+from ...scenario.schema import is_finite_number, is_integer
 from ..grid import Generated, check_memory, generate_substituted, stiffness_rate
 from ..inputs import exogenous_values, history_values
 from ...scenario.channels import SAMPLE_STEP
@@ -152,10 +153,10 @@ class Varying(Method):
     def __post_init__(self) -> None:
         for name, lo, hi in (("breakpoint_order", 1, 8), ("max_breakpoints", 1, 10**9)):
             v = getattr(self, name)
-            if not (isinstance(v, int) and not isinstance(v, bool) and lo <= v <= hi):
+            if not (is_integer(v) and lo <= v <= hi):
                 raise ValueError(f"varying.{name} must be an integer from {lo} to {hi}, got {v!r}")
         g = self.grading
-        if not (isinstance(g, (int, float)) and not isinstance(g, bool) and math.isfinite(g) and g >= 0):
+        if not (is_finite_number(g) and g >= 0):
             raise ValueError(f"varying.grading must be a finite number >= 0 (0: no grading), got {g!r}")
 
     def make_grid(self, model, settings) -> Mesh:
