@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 import time
 from pathlib import Path
 
-from ..cache import ENV
 from ..files import write_text
-from .tasks import one_blas_thread, run_tasks
+from .tasks import run_tasks, worker_environment
 from .verify import DEFAULT_OUT
 
 __all__ = ["add_parser", "build", "INCOMPLETE"]
@@ -85,19 +83,18 @@ def run(args: argparse.Namespace) -> int:
     write_text(marker, "teleop-analysis report is running or was interrupted: index.html is written last, when "
                        "every part is done.\n", "report marker")
     (out / "index.html").unlink(missing_ok=True)
-    os.environ.setdefault(ENV, str((out / ".cache").resolve()))  # shared by the workers and notebook kernels
-    from ..cache import prune
-
-    prune()  # what older code stored there is never read again
-    # One BLAS thread per process: the report already runs `--jobs` processes (and their notebook kernels) at
-    # once, and threaded BLAS inside each oversubscribed the cores (notebook 07: 17.6 s -> 7.3 s on 2 cores); the
-    # numbers then do not depend on the machine's core count either. A value the user set is kept.
-    one_blas_thread(os.environ)
-
     notebooks = [] if args.skip_notebooks else sorted(notebook_folder(args.notebooks).glob("*.ipynb"))
     print(f"[1/2] claims ledger, figures, the Section V run and {len(notebooks)} notebooks ({args.jobs} processes)",
           flush=True)
-    ledger, names, pages, work = build(out, args.jobs, notebooks, args.kernel)
+    # The cache under OUT/.cache is shared by the workers and notebook kernels. One BLAS thread per process: the
+    # report already runs `--jobs` processes (and their notebook kernels) at once, and threaded BLAS inside each
+    # oversubscribed the cores (notebook 07: 17.6 s -> 7.3 s on 2 cores); the numbers then do not depend on the
+    # machine's core count either. A value the user set is kept.
+    with worker_environment(out):
+        from ..cache import prune
+
+        prune()  # what older code stored there is never read again
+        ledger, names, pages, work = build(out, args.jobs, notebooks, args.kernel)
     files = write_ledger(ledger, out)
     t_build = time.perf_counter()
     print("[2/2] index.html", flush=True)

@@ -7,11 +7,13 @@ is done; every task writes its own files under the report folder, through the ca
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import os
 import time
 from pathlib import Path
 
-__all__ = ["BLAS_THREADS", "one_blas_thread", "report_section5", "run_tasks", "run_task"]
+__all__ = ["BLAS_THREADS", "one_blas_thread", "worker_environment", "report_section5", "run_tasks", "run_task"]
 
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 """The variables that set the threads of numpy's BLAS, each set to 1 for the report's processes."""
@@ -43,6 +45,34 @@ def report_section5(outdir: Path, animation: bool = True) -> list[Path]:
     if animation:
         files.append(write_animation(outdir / "figures", captions=False))
     return files
+
+
+@contextlib.contextmanager
+def worker_environment(out: Path):
+    """The environment the workers of a report into `out` inherit, for the time of the block; then as it was.
+
+    ``TELEOP_ANALYSIS_CACHE`` names ``out/.cache`` (unless the caller set it), which `report` and `verify` share,
+    and each of `BLAS_THREADS` is 1 (`one_blas_thread`). A caller's environment (the tests call the commands
+    through ``main``) is restored when the block ends.
+
+    Parameters
+    ----------
+    out : Path
+        The report folder.
+    """
+    from ..cache import ENV
+
+    saved = {var: os.environ.get(var) for var in (ENV, *BLAS_THREADS)}
+    os.environ.setdefault(ENV, str((out / ".cache").resolve()))
+    one_blas_thread(os.environ)
+    try:
+        yield
+    finally:
+        for var, value in saved.items():
+            if value is None:
+                os.environ.pop(var, None)
+            else:
+                os.environ[var] = value
 
 
 def one_blas_thread(environ) -> dict:

@@ -56,9 +56,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _whole_ledger(out: Path, jobs: int):
     """Every module's claims, on `jobs` processes, with their certificates written under `out`."""
-    import os
-
-    from ..cache import ENV
     from ..claims import Ledger
     from ..derivations import modules
     from ..report import check_outdir
@@ -68,11 +65,8 @@ def _whole_ledger(out: Path, jobs: int):
     names = [m.__name__ for m in modules()]
     print(f"checking {len(names)} derivation modules on {jobs} process{'es' if jobs > 1 else ''}",
           file=sys.stderr, flush=True)
-    saved = {var: os.environ.get(var) for var in (ENV, *tasks.BLAS_THREADS)}
-    os.environ.setdefault(ENV, str((out / ".cache").resolve()))  # the report's cache, for the workers too
-    tasks.one_blas_thread(os.environ)
     claims = {}
-    try:
+    with tasks.worker_environment(out):  # the report's cache, for the workers too
         # the Section V runs first: two modules' claims read them, on either process, from the cache
         todo = [("runs", "section5")] + [("claims", n) for n in names]
         for kind, name, result, seconds in tasks.run_tasks(todo, out, jobs):
@@ -81,12 +75,6 @@ def _whole_ledger(out: Path, jobs: int):
                 continue
             claims[name] = result  # each task also wrote the certificates its claims cite
             _progress(name.rsplit(".", 1)[-1], len(result), seconds)
-    finally:
-        for var, value in saved.items():  # a caller's environment (the tests call `main`) is left as it was
-            if value is None:
-                os.environ.pop(var, None)
-            else:
-                os.environ[var] = value
     return Ledger(c for n in names for c in claims[n])
 
 
