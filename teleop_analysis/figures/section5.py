@@ -8,14 +8,12 @@ figures, a saved run's (``teleop-analysis figures``) and the notebook's live red
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..cache import cached
+from ..cache import cached_files
 from ..files import atomic_path, write_text
 from ..section5 import Section5Run, delayed_output, paper_run, robot_errors
 from . import COLUMN_WIDTH, FigureSpec, styled
@@ -243,14 +241,11 @@ def write_animation(figdir: Path | str, run: Section5Run | None = None, frames: 
     if frames < 2 or fps < 1:
         raise ValueError(f"frames must be >= 2 and fps >= 1, got frames = {frames}, fps = {fps}")
     run = paper_run() if run is None else run
-    path = figdir / f"{ANIMATION_NAME}.gif"
     # the same run and frames give the same bytes: drawn once per code version (the report's figure and
     # notebook 06 show the same animation)
-    gif = cached(f"section5.animation.{run.results.run_id}.{frames}-{fps}-{dpi}",
-                 lambda: _animation_bytes(run, frames, fps, dpi), lambda data, p: p.write_bytes(data),
-                 Path.read_bytes, suffix=".gif")
-    with atomic_path(path, "animation") as tmp:
-        tmp.write_bytes(gif)
+    (path,) = cached_files(f"section5.animation.{run.results.run_id}.{frames}-{fps}-{dpi}",
+                           lambda folder: [_draw_animation(folder / f"{ANIMATION_NAME}.gif", run, frames, fps, dpi)],
+                           figdir)
     if captions:
         captions_file = figdir / "captions.json"
         known = json.loads(captions_file.read_text(encoding="utf-8")) if captions_file.exists() else {}
@@ -259,8 +254,8 @@ def write_animation(figdir: Path | str, run: Section5Run | None = None, frames: 
     return path
 
 
-def _animation_bytes(run: Section5Run, frames: int, fps: int, dpi: int) -> bytes:
-    """The GIF of `write_animation`, drawn frame by frame."""
+def _draw_animation(path: Path, run: Section5Run, frames: int, fps: int, dpi: int) -> Path:
+    """Write the GIF of `write_animation` to `path`, drawn frame by frame."""
     from matplotlib.animation import PillowWriter
 
     t = run.times
@@ -276,9 +271,7 @@ def _animation_bytes(run: Section5Run, frames: int, fps: int, dpi: int) -> bytes
         fig.tight_layout()
 
         writer = PillowWriter(fps=fps)
-        folder = Path(tempfile.mkdtemp(prefix="animation-"))
-        tmp = folder / "frames.gif"
-        with writer.saving(fig, tmp, dpi):
+        with atomic_path(path, "animation") as tmp, writer.saving(fig, tmp, dpi):
             for i in idx:  # one draw per frame (FuncAnimation would draw each frame twice)
                 for name, line, head in trails:
                     q = run.output(name)
@@ -294,10 +287,7 @@ def _animation_bytes(run: Section5Run, frames: int, fps: int, dpi: int) -> bytes
                 title.set_text(f"t = {t[i]:5.1f} s")
                 writer.grab_frame()
         plt.close(fig)
-    try:
-        return tmp.read_bytes()
-    finally:
-        shutil.rmtree(folder, ignore_errors=True)
+    return path
 
 
 def _paper_marks(ax):
