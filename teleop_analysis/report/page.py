@@ -189,8 +189,6 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600, ke
     if kernel == "fork":
         forked_kernel.preload(nb)  # imported once here, shared by the forked kernels
     error = None
-    env_backup = os.environ.get("MPLBACKEND")
-    os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"  # headless, and figures are shown
     workdir = Path(tempfile.mkdtemp(prefix=f"nb-{path.stem}-"))
     try:
         if kernel == "fork":
@@ -207,10 +205,6 @@ def render_notebook(path: Path | str, outdir: Path | str, timeout: int = 600, ke
     finally:
         coalesce_streams(nb)
         shutil.rmtree(workdir, ignore_errors=True)
-        if env_backup is None:
-            os.environ.pop("MPLBACKEND", None)
-        else:
-            os.environ["MPLBACKEND"] = env_backup
     target = outdir / f"{path.stem}.html"
     write_text(target, _export_notebook(nb, path.stem), "rendered notebook")
     return NotebookPage(path, target, time.perf_counter() - start, error, kernel)
@@ -223,12 +217,18 @@ def _execute_in_jupyter(nb, workdir: Path, timeout: int) -> str | None:
 
     error = None
     nb.cells.insert(0, nbformat.v4.new_code_cell(_FIGURE_FORMATTER))
+    env_backup = os.environ.get("MPLBACKEND")
+    os.environ["MPLBACKEND"] = forked_kernel.INLINE_BACKEND  # the kernel inherits it: headless, figures shown
     try:
         NotebookClient(nb, timeout=timeout, kernel_name="python3", resources={"metadata": {"path": str(workdir)}},
                        extra_arguments=["--IPKernelApp.log_level=ERROR"]).execute()  # not its TCP warning
     except Exception as exc:  # noqa: BLE001 - a failing notebook is reported on the page, not hidden
         error = _one_line(exc)
     finally:
+        if env_backup is None:
+            os.environ.pop("MPLBACKEND", None)
+        else:
+            os.environ["MPLBACKEND"] = env_backup
         nb.cells.pop(0)
         for cell in nb.cells:  # number the notebook's own cells from 1, as a reader's Jupyter would
             if cell.get("execution_count"):
