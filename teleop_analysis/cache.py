@@ -5,11 +5,12 @@ kernels of their own; many notebooks show numbers the ledger already computed (a
 Section V run). With the environment variable ``TELEOP_ANALYSIS_CACHE`` set to a folder (the report sets it to
 ``<out>/.cache``), `cached` stores each such result there once and every later process reads it back.
 
-A result's file name carries `code_key`: a hash of every source and data file of the package (``teleop_analysis`` and its
-``derivations``) and of the versions of Python and of the numeric libraries. Any change to any of them gives a
-new key, so a cached result is never older than the code that reads it; files of old keys are simply not read.
-Without the variable nothing is cached (a library call in a user's session writes no files). Files are written
-atomically, so a process never reads a half-written result.
+A result's file name carries `code_key`: a hash of every source and data file of the package (``teleop_analysis``
+and its ``derivations``), of the Python version and of every installed distribution's version. Any change to any
+of them gives a new key, so a cached result is never older than the code that reads it; entries of old keys are
+not read (`prune` deletes them). `cached_files` keeps whole files the same way (the report's figures and notebook
+pages). Without the variable nothing is cached (a library call in a user's session writes no files). Files are
+written atomically, so a process never reads a half-written result.
 """
 
 from __future__ import annotations
