@@ -104,8 +104,7 @@ def run_tasks(tasks, out: Path, jobs: int, kernel: str = "auto"):
     out : Path
         The report folder the tasks write into.
     jobs : int
-        Worker processes (spawned, one BLAS thread each when `one_blas_thread` set the environment); 1: in this
-        process.
+        Worker processes (spawned; they inherit the environment `worker_environment` sets); 1: in this process.
     kernel : {"auto", "fork", "jupyter"}
         Where notebooks run (`teleop_analysis.report.page.render_notebook`).
 
