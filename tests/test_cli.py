@@ -54,7 +54,7 @@ def test_verify_shares_the_reports_cache_while_it_runs(tmp_path, capsys, monkeyp
 
     def tasks_seen(tasks, out, jobs, kernel="auto"):
         seen.append((os.environ.get(ENV), os.environ.get("OPENBLAS_NUM_THREADS"), jobs))
-        for kind, name in tasks:
+        for kind, name, *_ in tasks:
             yield kind, name, (), 0.0  # a module without claims: only what the workers would see is tested
             if kind == "runs":
                 seen.append("runs first")

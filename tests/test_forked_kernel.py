@@ -257,3 +257,22 @@ def test_a_project_notebook_renders_the_same_page_in_both_kernels(tmp_path):
     reference = render_notebook(path, tmp_path / "jupyter", kernel="jupyter")
     assert reference.error is None
     assert (tmp_path / "fork" / path.with_suffix(".html").name).read_bytes() == reference.html.read_bytes()
+
+
+def test_workers_skip_the_iri_grammar_nbformat_never_uses_and_notebooks_may_still_import_it(tmp_path):
+    path = _notebook(tmp_path, ["import sys\nprint('mark in the notebook:', sys.modules.get('rfc3987_syntax', 'none'))"])
+    got = _run(f"""
+        import json, sys
+        from pathlib import Path
+        from teleop_analysis.cli.tasks import _headless
+        _headless()  # as each report worker starts
+        import nbformat
+        nb = nbformat.read({str(path)!r}, as_version=4)
+        nbformat.validate(nb)  # reading and validating a notebook needs no IRI grammar
+        from teleop_analysis.report.page import render_notebook
+        page = render_notebook(Path({str(path)!r}), Path('out'), kernel='fork')
+        print(json.dumps({{"marked": sys.modules['rfc3987_syntax'] is None, "error": page.error,
+                          "page": Path(page.html).read_text()}}))
+        """, tmp_path)
+    assert got["marked"] and got["error"] is None
+    assert "mark in the notebook: none" in got["page"], "the forked kernel did not lift the mark"

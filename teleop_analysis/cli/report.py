@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import ast
+import json
 import time
 from pathlib import Path
 
 from ..files import write_text
-from .tasks import run_tasks, worker_environment
+from .tasks import RUNS, RUNS_READERS, run_tasks, worker_environment
 from .verify import DEFAULT_OUT
 
 __all__ = ["add_parser", "build", "INCOMPLETE"]
@@ -157,33 +159,37 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
 
     Notes
     -----
-    The order is what makes both cores busy without waiting: the Section V runs first (every later task that
-    needs them reads them from the cache), then a notebook that needs no claim, the derivation modules and the
-    figures, the tasks that need the Section V runs, and last the notebooks that show claims the ledger has
-    computed by then (read from the cache; a task that starts early computes what it needs itself). The first tasks
-    are handed to the workers before this process imports the derivation and figure modules it lists the
-    others from, so the workers start meanwhile.
+    The order is what keeps both cores busy without computing anything twice. The Section V runs come first; every
+    task that reads them waits for them (`run_tasks`: ``after``), and so does a notebook that shows claims, for
+    the derivation modules it imports (it reads their claims from the cache). Meanwhile the notebooks that need
+    neither run, and then the derivation modules. The notebooks, the longest tasks, start as soon as they may;
+    the animation next; the figures, short, fill the gaps and end the report, so that both workers finish at
+    about the same time. The first tasks are handed to the workers before this process imports the derivation
+    and figure modules it lists the others from, so the workers start meanwhile.
     """
     (out / "figures").mkdir(exist_ok=True)
     found = {}
+    runs = RUNS
 
     def tasks():
-        free = [p for p in notebooks if not _shows_claims(p)]
+        free = [p for p in notebooks if not _claims_shown(p)]
         # submitted before this process imports the derivations and figures: the workers start meanwhile
-        yield from [("runs", "section5")] + [("notebook", str(p)) for p in free]
+        yield from [runs] + [("notebook", str(p)) for p in free]
         from ..derivations import modules
         from ..figures import report_figures
         from ..figures.section5 import ANIMATION_NAME
 
         found["mods"] = mods = [m.__name__ for m in modules()]
         found["specs"] = specs = report_figures()
-        late = [m for m in mods if m.endswith(".section5")]
-        yield from [("claims", m) for m in mods if m not in late]
-        yield from [("figure", s.name) for s in specs if not s.name.startswith("section5")]
-        yield from [("claims", m) for m in late] + [("figure", s.name) for s in specs
-                                                    if s.name.startswith("section5")]
-        yield ("animation", ANIMATION_NAME)
-        yield from [("notebook", str(p)) for p in notebooks if p not in free]
+        readers = [m for m in mods if m.rsplit(".", 1)[-1] in RUNS_READERS]
+        yield from [("claims", m) for m in mods if m not in readers]
+        yield from [("claims", m, [runs]) for m in readers]
+        for p in notebooks:
+            if p not in free:
+                yield "notebook", str(p), [runs] + [("claims", m) for m in mods
+                                                    if m.rsplit(".", 1)[-1] in _claims_shown(p)]
+        yield "animation", ANIMATION_NAME, [runs]
+        yield from [("figure", s.name, [runs]) for s in specs]
 
     claims, pages, work = {}, {}, 0.0
     for kind, name, result, seconds in run_tasks(tasks(), out, jobs, kernel):
@@ -209,8 +215,28 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
     return ledger, [s.name for s in specs] + [ANIMATION_NAME], [pages[str(p)] for p in notebooks], work
 
 
-def _shows_claims(path: Path) -> bool:
-    """Whether a notebook reads the ledger's claims (then it runs after the modules that compute them)."""
-    return "teleop_analysis.derivations" in path.read_text(encoding="utf-8")
-
-
+def _claims_shown(path: Path) -> set[str]:
+    """The derivation modules (by short name) a notebook's code cells import, whose claims it shows: it runs after
+    them. IPython's magics (a line starting with ``%`` or ``!``) are read as no code; a cell magic's cell as none."""
+    package = "teleop_analysis.derivations"
+    found = set()
+    for cell in json.loads(path.read_text(encoding="utf-8")).get("cells", []):
+        if cell.get("cell_type") != "code":
+            continue
+        lines = "".join(cell.get("source", "")).splitlines()
+        if lines and lines[0].startswith("%%"):
+            continue
+        code = "\n".join(line[:len(line) - len(line.lstrip())] + "pass" if line.lstrip()[:1] in ("%", "!") else line
+                         for line in lines)
+        try:
+            tree = ast.parse(code)
+        except SyntaxError:
+            continue
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module == package:
+                found.update(alias.name for alias in node.names)
+            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith(package + "."):
+                found.add(node.module.split(".")[2])
+            elif isinstance(node, ast.Import):
+                found.update(a.name.split(".")[2] for a in node.names if a.name.startswith(package + "."))
+    return found

@@ -13,10 +13,18 @@ import os
 import time
 from pathlib import Path
 
-__all__ = ["BLAS_THREADS", "one_blas_thread", "worker_environment", "report_section5", "run_tasks", "run_task"]
+__all__ = ["BLAS_THREADS", "RUNS", "RUNS_READERS", "one_blas_thread", "worker_environment", "report_section5",
+           "run_tasks", "run_task"]
 
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 """The variables that set the threads of numpy's BLAS, each set to 1 for the report's processes."""
+
+RUNS = ("runs", "section5")
+"""The task that computes the Section V runs (the paper's, its potential-free twin, the lossy ones) into the cache."""
+
+RUNS_READERS = ("section5", "time_varying_delay")
+"""The derivation modules whose claims show the Section V runs: their tasks wait for `RUNS` (else they would
+compute the same runs themselves, at the same time)."""
 
 
 def report_section5(outdir: Path, animation: bool = True) -> list[Path]:
@@ -98,9 +106,12 @@ def run_tasks(tasks, out: Path, jobs: int, kernel: str = "auto"):
 
     Parameters
     ----------
-    tasks : iterable of (kind, name)
+    tasks : iterable of (kind, name) or (kind, name, after)
         ``("runs", "section5")``, ``("claims", module)``, ``("figure", name)``, ``("animation", name)`` or
-        ``("notebook", path)``; handed to the workers as they come (an iterator may compute the later ones).
+        ``("notebook", path)``; ``after``, the ``(kind, name)`` of tasks given earlier that must be done before
+        this one starts (it reads what they leave in the cache). Each task goes to a worker as soon as one is
+        free and its `after` tasks are done, earlier tasks first; the iterable is read as far as that needs (an
+        iterator may compute the later tasks meanwhile).
     out : Path
         The report folder the tasks write into.
     jobs : int
@@ -113,23 +124,77 @@ def run_tasks(tasks, out: Path, jobs: int, kernel: str = "auto"):
     tuple
         ``(kind, name, result, seconds)``: the claims of a module, a `NotebookPage`, ``"drew"``/``"cached"``
         for a figure, None otherwise.
+
+    Raises
+    ------
+    ValueError
+        If a task waits for a task that is not given before it.
     """
+    queue = _Queue(tasks)
     if jobs == 1:
-        for task in tasks:
-            yield run_task(*task, str(out), kernel)
+        while (task := queue.next_ready()) is not None:
+            result = run_task(*task, str(out), kernel)
+            queue.done(task)
+            yield result
+        queue.check_empty()
         return
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_headless) as pool:
-        futures = [pool.submit(run_task, *task, str(out), kernel) for task in tasks]
+        running = {}
         try:
-            for future in as_completed(futures):
-                yield future.result()
+            while True:
+                # one task more than the workers: a worker that finishes finds the next one already queued
+                while len(running) <= jobs and (task := queue.next_ready()) is not None:
+                    running[pool.submit(run_task, *task, str(out), kernel)] = task
+                if not running:
+                    break
+                finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    result = future.result()
+                    queue.done(running.pop(future))
+                    yield result
+            queue.check_empty()
         except BaseException:
-            for future in futures:
+            for future in running:
                 future.cancel()
             raise
+
+
+class _Queue:
+    """The tasks not started yet, in the order given, with what each waits for."""
+
+    def __init__(self, tasks):
+        self._source = iter(tasks)
+        self._waiting: list[tuple[tuple, frozenset]] = []
+        self._seen: set[tuple] = set()
+        self._done: set[tuple] = set()
+
+    def next_ready(self) -> tuple | None:
+        """The first task whose `after` tasks are done (removed from the queue), or None if there is none now."""
+        while True:
+            for i, (task, after) in enumerate(self._waiting):
+                if after <= self._done:
+                    del self._waiting[i]
+                    return task
+            item = next(self._source, None)
+            if item is None:
+                return None
+            task, after = tuple(item[:2]), frozenset(tuple(a) for a in (item[2] if len(item) > 2 else ()))
+            if unknown := sorted(after - self._seen):
+                raise ValueError(f"report task {task} waits for {unknown}, which is not a task given before it")
+            self._seen.add(task)
+            self._waiting.append((task, after))
+
+    def done(self, task: tuple) -> None:
+        """Record that `task` is done."""
+        self._done.add(task[:2])
+
+    def check_empty(self) -> None:
+        """Raise if a task is still waiting (cannot happen: a task only waits for tasks given before it)."""
+        if self._waiting:
+            raise RuntimeError(f"report tasks never started: {[task for task, _ in self._waiting]}")
 
 
 class _Failed(Exception):
@@ -170,8 +235,11 @@ def _notebook_page(path: Path, folder: Path, kernel: str):
 
 
 def _headless() -> None:
-    """Start a worker: figures drawn off-screen; the warning filters a forked notebook kernel starts with."""
-    from ..report import forked_kernel  # noqa: F401 - imported first, so it records the interpreter's filters
+    """Start a worker: figures drawn off-screen; the warning filters a forked notebook kernel starts with; no RFC
+    3987 grammar built for nbformat's validator (`forked_kernel.skip_iri_grammar`: 0.9 s per worker)."""
+    from ..report import forked_kernel  # imported first, so it records the interpreter's filters
+
+    forked_kernel.skip_iri_grammar()
 
     import matplotlib
 

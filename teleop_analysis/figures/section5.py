@@ -257,6 +257,7 @@ def write_animation(figdir: Path | str, run: Section5Run | None = None, frames: 
 def _draw_animation(path: Path, run: Section5Run, frames: int, fps: int, dpi: int) -> Path:
     """Write the GIF of `write_animation` to `path`, drawn frame by frame."""
     from matplotlib.animation import PillowWriter
+    from matplotlib.layout_engine import TightLayoutEngine
 
     t = run.times
     idx = np.unique(np.round(np.linspace(0, t.size - 1, frames)).astype(int))
@@ -268,7 +269,9 @@ def _draw_animation(path: Path, run: Section5Run, frames: int, fps: int, dpi: in
         ax.set_ylim(lo[1], hi[1])
         ax.set_aspect("equal", adjustable="box")
         title = ax.set_title("", fontsize=8)
-        fig.tight_layout()
+        # what fig.tight_layout() does, without the placeholder layout engine it leaves on the figure: with one,
+        # every savefig (each grabbed frame) draws the figure once more before drawing it
+        TightLayoutEngine().execute(fig)
 
         writer = PillowWriter(fps=fps)
         with atomic_path(path, "animation") as tmp, writer.saving(fig, tmp, dpi):

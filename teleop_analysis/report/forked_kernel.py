@@ -15,7 +15,8 @@ One difference from a new kernel remains, by design: a module this process impor
 imported again, so what such a module does *when imported* is not repeated in the notebook: a warning it emits
 is not shown, and a matplotlib setting it changes is reset with the others (the package changes none: its
 figures draw inside `teleop_analysis.figures.styled`; ``tests/test_forked_kernel.py`` renders a project notebook
-both ways and compares the bytes).
+both ways and compares the bytes). And where the report's workers skip the RFC 3987 grammar (`skip_iri_grammar`),
+jsonschema's format checker in such a notebook has no ``iri`` formats.
 
 `available` says whether this process may fork (Linux, and a single thread: forking a process whose other threads
 hold locks can deadlock the child); `execute` runs the notebook. The report's notebook pages are the
@@ -35,7 +36,7 @@ import tempfile
 import warnings
 from pathlib import Path
 
-__all__ = ["INLINE_BACKEND", "available", "preload", "execute"]
+__all__ = ["INLINE_BACKEND", "IRI_GRAMMAR", "available", "skip_iri_grammar", "preload", "execute"]
 
 INLINE_BACKEND = "module://matplotlib_inline.backend_inline"
 """The matplotlib backend of a Jupyter kernel: figures left open by a cell are shown as its outputs."""
@@ -43,6 +44,23 @@ INLINE_BACKEND = "module://matplotlib_inline.backend_inline"
 _STARTUP_FILTERS = list(warnings.filters)
 """The warning filters when this module was first imported: the interpreter's own where it is imported before any
 code changes them (``teleop_analysis.report.page`` imports it; the report's workers import it when they start)."""
+
+
+IRI_GRAMMAR = "rfc3987_syntax"
+"""The module that builds an RFC 3987 (IRI) grammar when imported; jsonschema imports it, if installed, to check
+the ``iri`` formats, and nbformat imports jsonschema."""
+
+
+def skip_iri_grammar() -> None:
+    """Keep jsonschema, imported by nbformat, from building the RFC 3987 grammar in this process.
+
+    Importing `IRI_GRAMMAR` builds an Earley parser of the IRI grammar (0.9 s, most of nbformat's import time), for
+    jsonschema's ``iri`` format checks; a notebook's schema has no such format, so reading, validating and writing
+    notebooks never uses it. Call this before nbformat is imported (the report's workers do, as they start): the
+    module is then marked as not importable, jsonschema goes without the ``iri`` checks, and the forked children
+    lift the mark again (`execute`), so a notebook can still import it.
+    """
+    sys.modules.setdefault(IRI_GRAMMAR, None)
 
 
 def available() -> bool:
@@ -190,6 +208,8 @@ def _run_here(nb, workdir: Path, timeout: int, preamble: str) -> dict:
     """In the child: reset what a new kernel would not have, start the kernel, run the cells."""
     os.chdir(workdir)
     os.environ["MPLBACKEND"] = INLINE_BACKEND
+    if IRI_GRAMMAR in sys.modules and sys.modules[IRI_GRAMMAR] is None:  # marked by `skip_iri_grammar`
+        del sys.modules[IRI_GRAMMAR]
     warnings.resetwarnings()  # also forgets which warnings were shown already
     warnings.filters[:] = _STARTUP_FILTERS
     import matplotlib

@@ -1,0 +1,64 @@
+"""The report's task order: a task waits for the tasks it reads from the cache, and starts as soon as they are done."""
+
+import json
+
+import pytest
+
+from teleop_analysis.cli import tasks
+from teleop_analysis.cli.report import _claims_shown
+
+
+def test_a_task_waits_for_its_tasks_and_the_next_ready_one_goes_first():
+    queue = tasks._Queue([("runs", "a"), ("notebook", "b", [("runs", "a")]), ("figure", "c")])
+    assert queue.next_ready() == ("runs", "a")
+    assert queue.next_ready() == ("figure", "c"), "b waits for a, so c is handed out before it"
+    assert queue.next_ready() is None, "nothing is ready while a runs"
+    queue.done(("runs", "a"))
+    assert queue.next_ready() == ("notebook", "b")
+    assert queue.next_ready() is None
+    queue.check_empty()
+
+
+def test_the_iterable_is_read_only_as_far_as_needed():
+    read = []
+
+    def source():
+        for name in "abc":
+            read.append(name)
+            yield "figure", name
+
+    queue = tasks._Queue(source())
+    assert queue.next_ready() == ("figure", "a") and read == ["a"]
+
+
+def test_waiting_for_a_task_not_given_before_is_refused_by_name():
+    queue = tasks._Queue([("figure", "x", [("runs", "missing")])])
+    with pytest.raises(ValueError, match=r"report task \('figure', 'x'\) waits for \[\('runs', 'missing'\)\], "
+                                         r"which is not a task given before it"):
+        queue.next_ready()
+
+
+def test_in_this_process_the_order_honours_what_each_task_waits_for(monkeypatch, tmp_path):
+    ran = []
+    monkeypatch.setattr(tasks, "run_task", lambda kind, name, out, kernel: ran.append(name) or (kind, name, None, 0))
+    todo = [("runs", "r"), ("claims", "m", [("runs", "r")]), ("notebook", "n", [("claims", "m")]), ("figure", "f")]
+    assert [name for _, name, _, _ in tasks.run_tasks(todo, tmp_path, 1)] == ["r", "m", "n", "f"] == ran
+
+
+def _notebook(path, *sources):
+    cells = [{"cell_type": "code", "source": src, "metadata": {}, "outputs": [], "execution_count": None}
+             for src in sources] + [{"cell_type": "markdown", "source": "import teleop_analysis.derivations.heading",
+                                     "metadata": {}}]
+    path.write_text(json.dumps({"cells": cells, "metadata": {}, "nbformat": 4, "nbformat_minor": 5}))
+    return path
+
+
+def test_a_notebook_waits_for_the_derivation_modules_its_code_imports(tmp_path):
+    nb = _notebook(tmp_path / "n.ipynb",
+                   "%matplotlib inline\nfrom teleop_analysis.derivations import claims_of, section4 as s4\n",
+                   "if True:\n    !ls\n    import teleop_analysis.derivations.potential\n",
+                   "from teleop_analysis.derivations.master import claims\n",
+                   "%%time\nfrom teleop_analysis.derivations import kinematics\n")
+    assert _claims_shown(nb) == {"claims_of", "section4", "potential", "master"}, \
+        "magics read as no code, a cell magic's cell and markdown as none"
+    assert _claims_shown(_notebook(tmp_path / "free.ipynb", "import teleop_analysis\n")) == set()
