@@ -28,9 +28,12 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Callable, Iterable, TypeVar
 
+import numpy as np
+
 from .files import atomic_path
 
-__all__ = ["ENV", "cache_folder", "code_key", "cached", "cached_files", "prune"]
+__all__ = ["ENV", "cache_folder", "code_key", "fingerprint", "cached", "cached_array", "cached_json",
+           "cached_files", "prune"]
 
 ENV = "TELEOP_ANALYSIS_CACHE"
 """The environment variable naming the cache folder."""
@@ -114,6 +117,76 @@ def cached(name: str, compute: Callable[[], T], save: Callable[[T, Path], None],
     with atomic_path(path, "cache entry") as tmp:
         save(value, tmp)
     return value
+
+
+def fingerprint(*parts) -> str:
+    """A short hash of `parts` for an entry's name: arrays by dtype, shape and bytes, everything else by ``repr``.
+
+    Parameters
+    ----------
+    *parts
+        The inputs a cached result depends on (beyond the code, which `code_key` covers), with a ``repr`` that is
+        the same in every process: numbers, strings, tuples, arrays, frozen dataclasses of them.
+
+    Returns
+    -------
+    str
+        16 hex digits.
+    """
+    h = hashlib.sha256()
+    for part in parts:
+        if isinstance(part, np.ndarray):
+            h.update(f"ndarray{part.dtype.str}{part.shape}".encode())
+            h.update(np.ascontiguousarray(part).tobytes())
+        else:
+            h.update(repr(part).encode())
+        h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+def cached_array(name: str, compute: Callable[[], np.ndarray]) -> np.ndarray:
+    """`cached` for a numeric array, stored as ``.npy`` (no pickles).
+
+    Parameters
+    ----------
+    name : str
+        The entry's name (with a `fingerprint` of the inputs where the result depends on arguments).
+    compute : callable
+        Makes the array.
+
+    Returns
+    -------
+    ndarray
+    """
+    def save(value, path):
+        with open(path, "wb") as fh:
+            np.save(fh, np.asarray(value), allow_pickle=False)
+
+    return cached(name, compute, save, lambda path: np.load(path, allow_pickle=False), suffix=".npy")
+
+
+def cached_json(name: str, compute: Callable[[], T], encode: Callable[[T], object] = lambda v: v,
+                decode: Callable[[object], T] = lambda v: v) -> T:
+    """`cached` for a value JSON holds exactly (through `encode`/`decode` where it is not plain JSON).
+
+    Parameters
+    ----------
+    name : str
+        The entry's name.
+    compute : callable
+        Makes the value.
+    encode, decode : callable
+        To and from plain JSON (lists, dicts with string keys, strings, numbers, booleans, None); a float goes
+        through its shortest ``repr``, so it reads back equal.
+
+    Returns
+    -------
+    object
+    """
+    def save(value, path):
+        path.write_text(json.dumps(encode(value)), encoding="utf-8")
+
+    return cached(name, compute, save, lambda path: decode(json.loads(path.read_text(encoding="utf-8"))))
 
 
 def cached_files(name: str, produce: Callable[[Path], Iterable[Path]], dest: Path | str) -> list[Path]:

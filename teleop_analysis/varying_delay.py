@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .cache import cached
 from .scenario.channels import Channel, ExpressionDelay, PacketLossChannel, TableDelay, TraceDelay
 from .scenario.graph import paper_graph
 from .scenario.loader import DEFAULT_SCENARIO
@@ -149,6 +150,13 @@ def adversarial_net(channel, n_robots: int = 3, seed: int = 1) -> Network:
     return Network.from_graph(g, {k: tuple(rng.uniform(-3, 3, 2)) for k in g.names})
 
 
+def _shared_simulation(name: str, network: Network, settings: Settings) -> Results:
+    """`simulate`, once for every process of a report: the ledger, a figure and notebook 10 show the same runs
+    (`teleop_analysis.cache`; `name` is the entry's, one per network and settings the code here builds)."""
+    return cached(name, lambda: simulate(network, settings), lambda res, file: res.save(file), Results.load,
+                  suffix=".npz")
+
+
 def window_max(results: Results, t_max: float) -> np.ndarray:
     """``M(t) = max_k max_{s in [t - t_max, t]} |q_k(s)|_inf``: the largest coordinate over the last `t_max` s.
 
@@ -191,9 +199,9 @@ def adversarial_runs() -> tuple[Adversarial, ...]:
     Eqs. (25)-(27) of Palafox & Spong with delays chosen to defeat the functional (28).
     """
     out = []
-    for pat in ADVERSARIAL:
+    for i, pat in enumerate(ADVERSARIAL):
         net = adversarial_net(pat.channel)
-        res = simulate(net, Settings(horizon=HORIZON, step=0.01, method="varying"))
+        res = _shared_simulation(f"tvd.adversarial.{i}", net, Settings(horizon=HORIZON, step=0.01, method="varying"))
         t_max = pat.channel.bounds(HORIZON).hi
         M = window_max(res, t_max)
         q = np.abs(np.stack([res.outputs[k] for k in res.nodes], 1)).max(axis=(1, 2))
@@ -372,9 +380,9 @@ def energy_runs() -> dict:
     channels = {"constant": 0.5, "fast sine": ExpressionDelay("0.5 + 0.45*sin(5*t)"),
                 "packet loss": PacketLossChannel(period=0.04, latency=0.5, jitter=0.1, loss=0.1, seed=1)}
     out = {}
-    for name, ch in channels.items():
+    for i, (name, ch) in enumerate(channels.items()):
         net = adversarial_net(ch)
-        res = simulate(net, Settings(horizon=20.0, step=0.002, method="varying"))
+        res = _shared_simulation(f"tvd.energy.{i}", net, Settings(horizon=20.0, step=0.002, method="varying"))
         out[name] = (net, res, energy_balance(res, net))
     return out
 

@@ -119,3 +119,30 @@ def test_prune_deletes_only_what_other_code_stored(monkeypatch, tmp_path):
 def _folder(path):
     path.mkdir(parents=True)
     return path
+
+
+def test_fingerprints_tell_inputs_apart_by_value_and_agree_on_equal_ones():
+    import numpy as np
+
+    a = np.linspace(0.0, 1.0, 5)
+    assert cache.fingerprint(a, 3) == cache.fingerprint(a.copy(), 3), "equal inputs, equal names"
+    differ = [cache.fingerprint(a, 3), cache.fingerprint(a, 4), cache.fingerprint(a[:4], 3),
+              cache.fingerprint(a.astype(np.float32), 3), cache.fingerprint(a.reshape(5, 1), 3),
+              cache.fingerprint(np.where(a == 1.0, np.nextafter(1.0, 2.0), a), 3), cache.fingerprint((a, 3))]
+    assert len(set(differ)) == len(differ), "values, dtype, shape or one ulp apart must not share an entry"
+
+
+def test_an_array_and_a_json_value_read_back_equal(monkeypatch, tmp_path):
+    import numpy as np
+
+    monkeypatch.setenv(cache.ENV, str(tmp_path))
+    calls = []
+    value = np.array([[0.1, -2.5e-300], [np.inf, 1 / 3]])
+    first = cache.cached_array("arr", lambda: calls.append(1) or value)
+    second = cache.cached_array("arr", lambda: calls.append(1) or np.zeros(2))
+    assert calls == [1] and second.dtype == value.dtype and np.array_equal(first, value) and \
+        np.array_equal(second, value)
+    encode, decode = (lambda v: [v[0], list(v[1])]), (lambda v: (v[0], tuple(v[1])))
+    got = [cache.cached_json("js", lambda: calls.append(2) or (True, ("a", 0.1 + 0.2)), encode, decode)
+           for _ in range(2)]
+    assert got == [(True, ("a", 0.30000000000000004))] * 2 and calls == [1, 2]

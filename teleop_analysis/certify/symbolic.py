@@ -33,6 +33,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from ..cache import cached_json, fingerprint
 from ..model.linear_network import linear_network_model
 from ..scenario.graph import paper_graph
 
@@ -209,6 +210,13 @@ def delay_independence(robots: tuple = (1, 2, 3, 4)) -> SymbolicResult:
     allowed), anchor ``K^o_m``. Also: without the anchor, ``chi(0) = 0`` and ``chi'(0) > 0`` (closed form in
     N, K, T): 0 is a simple root and the only one with ``Re s >= 0``.
     """
+    # the ledger proves it in two modules (section4, certified_stability): once for all the report's processes
+    return cached_json(f"certify.delay_independence.{fingerprint(robots)}", lambda: _delay_independence(robots),
+                       lambda r: [r.holds, list(r.checks)], lambda v: SymbolicResult(bool(v[0]), tuple(v[1])))
+
+
+def _delay_independence(robots: tuple) -> SymbolicResult:
+
     checks, ok = [], True
     x = sp.Symbol("x", nonnegative=True)
     y = sp.Symbol("y", real=True)

@@ -7,6 +7,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Rectangle
 
+from ..cache import cached_array, fingerprint
 from ..certify import paper
 from ..certify.abscissa import float_roots
 from ..scenario.system import LinearDelaySystem
@@ -57,12 +58,18 @@ def float_curve(taus, n_robots: int = 3) -> np.ndarray:
     ndarray
         ``alpha`` (1/s) at each tau.
     """
+    taus = np.asarray(taus, dtype=float)
+    # the report's figure and notebook 08 draw the same curve: computed once for all the report's processes
+    return cached_array(f"figures.float_curve.{fingerprint(taus, n_robots)}", lambda: _float_curve(taus, n_robots))
+
+
+def _float_curve(taus: np.ndarray, n_robots: int) -> np.ndarray:
     from ..certify import reduce_identical
     from ..scenario.graph import paper_graph
 
     red = reduce_identical(paper_graph(n_robots, 1.0, 1.0)).reduced
     out = []
-    for tau in np.asarray(taus, dtype=float):
+    for tau in taus:
         scaled = LinearDelaySystem(red.a0, red.matrices, tuple(t * tau for t in red.delays), red.names)
         out.append(max(r.real for r in float_roots(scaled, n_roots=2)))
     return np.array(out)

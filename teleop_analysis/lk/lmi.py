@@ -17,6 +17,8 @@ value comes from the delays ``h_k``, the decay rate ``beta`` and the rational lo
 
 from __future__ import annotations
 
+import hashlib
+
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Mapping, Sequence
@@ -106,6 +108,19 @@ class LMI:
     _float_terms: dict = field(default_factory=dict, repr=False)
     _exact_terms: dict = field(default_factory=dict, repr=False)
     _cvxpy: object = field(default=None, repr=False)
+    _digest: str = field(default="", repr=False)
+
+    def digest(self) -> str:
+        """A fingerprint of the conditions (variables, blocks, delays): equal LMIs have equal ones, in any process.
+
+        Returns
+        -------
+        str
+            A SHA-256 of their text, computed once.
+        """
+        if not self._digest:
+            self._digest = hashlib.sha256(repr((self.variables, self.blocks, self.n_delays)).encode()).hexdigest()
+        return self._digest
 
     # -- floating point -------------------------------------------------------------------------------------
     def _floats(self, term: Term):

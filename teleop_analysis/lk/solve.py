@@ -11,6 +11,8 @@ Used for the functionals generalising (28)-(30).
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import time
 import warnings
@@ -20,6 +22,7 @@ from typing import Mapping
 
 import numpy as np
 
+from ..cache import cache_folder, cached
 from .exact import positive_definite, positive_semidefinite, round_symmetric
 from .lmi import LMI
 
@@ -98,7 +101,7 @@ class SolverOutcome:
     values : dict of str to ndarray
         The unknowns (empty when the solver failed).
     seconds : float
-        Wall time of the solve.
+        Wall time of the solve (of the process that solved it, where it was read back from the report's cache).
     message : str
         Why it failed, in one line (empty otherwise).
     """
@@ -172,8 +175,32 @@ def solve_lmi(lmi: LMI, params: Mapping[str, Fraction], settings: SolverSettings
 
     Notes
     -----
-    Solves the LMIs of the functionals generalising (28)-(30) of Palafox & Spong.
+    Solves the LMIs of the functionals generalising (28)-(30) of Palafox & Spong. Where `teleop_analysis.cache` is
+    on (in a report), each outcome is solved once for all the report's processes: the ledger, the figures and
+    notebook 09 solve many of the same LMIs, and Clarabel on one thread gives the same outcome for the same input.
     """
+    if cache_folder() is None:
+        return _solve_lmi(lmi, params, settings)
+    key = hashlib.sha256(repr((lmi.digest(), sorted((k, str(v)) for k, v in params.items()), settings)).encode())
+    return cached(f"lmi.{key.hexdigest()[:24]}", lambda: _solve_lmi(lmi, params, settings), _save_outcome,
+                  _load_outcome, suffix=".npz")
+
+
+def _save_outcome(outcome: SolverOutcome, path) -> None:
+    meta = {"status": outcome.status, "margin": outcome.margin, "seconds": outcome.seconds,
+            "message": outcome.message, "values": list(outcome.values)}
+    with open(path, "wb") as fh:
+        np.savez(fh, meta=np.array(json.dumps(meta)), **{f"value.{k}": v for k, v in outcome.values.items()})
+
+
+def _load_outcome(path) -> SolverOutcome:
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        return SolverOutcome(meta["status"], float(meta["margin"]), {k: z[f"value.{k}"] for k in meta["values"]},
+                             float(meta["seconds"]), meta["message"])
+
+
+def _solve_lmi(lmi: LMI, params: Mapping[str, Fraction], settings: SolverSettings) -> SolverOutcome:
     import cvxpy as cp
 
     problem, variables, t, parameters = lmi.cvxpy_problem()

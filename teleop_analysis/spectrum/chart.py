@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from ..cache import cached_array, fingerprint
 from ..scenario.graph import Graph, paper_graph
 from .roots import DelaySystem, reduce_identical_leaves, rightmost_roots
 
@@ -55,6 +56,13 @@ def stability_chart(gains, delays, n_robots: int = 3, order: int = 12, time_scal
             raise ValueError(f"delays must be finite and >= 0 s, got {tau!r}")
     if graph is None:
         graph = paper_graph(n_robots, 1.0, 1.0)
+    # a report's figures and notebooks draw the same charts: computed once for all its processes
+    return cached_array(f"spectrum.chart.{fingerprint(gains, delays, order, time_scaling, graph)}",
+                        lambda: _chart(gains, delays, order, time_scaling, graph))
+
+
+def _chart(gains: np.ndarray, delays: np.ndarray, order: int, time_scaling: bool, graph: Graph) -> np.ndarray:
+    """`stability_chart` on checked inputs."""
     template = reduce_identical_leaves(graph)
     out = np.empty((gains.size, delays.size))
     if not time_scaling:
