@@ -18,15 +18,26 @@ exactly, so a certificate holds whatever the solver's tolerance:
 - `recheck`: an independent checker (standard library and sympy only): ``python recheck.py CERT.json``.
 """
 
-from .certificate import Certificate, read_certificate, write_json_atomic
-from .exact import Definiteness, exp_lower_bound, positive_definite, positive_semidefinite, round_symmetric
-from .families import FAMILIES, HIERARCHY, BesselLegendre, DelayIndependent, Functional, Jensen, Wirtinger, family
-from .lmi import LMI, Block, Term, parameter_values
-from .margin import delay_margin, spectral_abscissa_at, zero_delay_instability
-from .search import STATUSES, LKResult, SoundnessError, certify, max_decay_rate, max_delay
-from .solve import DEFAULT_SETTINGS, ExactCheck, SolverOutcome, SolverSettings, check_values, exact_check, solve_lmi
-from .symmetry import solve_lmi_symmetric, symmetry_classes
-from .systems import channel_labels, delayed_self_terms, network_system, paper_functional
+import importlib
+import importlib.util
+
+_EXPORTS = {
+    "Certificate": "certificate", "read_certificate": "certificate", "write_json_atomic": "certificate",
+    "Definiteness": "exact", "exp_lower_bound": "exact", "positive_definite": "exact",
+    "positive_semidefinite": "exact", "round_symmetric": "exact", "FAMILIES": "families", "HIERARCHY": "families",
+    "BesselLegendre": "families", "DelayIndependent": "families", "Functional": "families", "Jensen": "families",
+    "Wirtinger": "families", "family": "families", "LMI": "lmi", "Block": "lmi", "Term": "lmi",
+    "parameter_values": "lmi", "delay_margin": "margin", "spectral_abscissa_at": "margin",
+    "zero_delay_instability": "margin", "STATUSES": "search", "LKResult": "search", "SoundnessError": "search",
+    "certify": "search", "max_decay_rate": "search", "max_delay": "search", "DEFAULT_SETTINGS": "solve",
+    "ExactCheck": "solve", "SolverOutcome": "solve", "SolverSettings": "solve", "check_values": "solve",
+    "exact_check": "solve", "solve_lmi": "solve", "solve_lmi_symmetric": "symmetry", "symmetry_classes": "symmetry",
+    "channel_labels": "systems", "delayed_self_terms": "systems", "network_system": "systems",
+    "paper_functional": "systems",
+}
+"""Each name of the package and the module it comes from, imported when first asked for (``teleop_analysis.lk.X``
+or ``from teleop_analysis.lk import X``): importing a module of the package (its `families`, for the command
+line's help) then does not import every other one, with cvxpy, the scenario loader and sympy."""
 
 __all__ = [
     "Certificate", "read_certificate", "write_json_atomic",
@@ -39,3 +50,17 @@ __all__ = [
     "solve_lmi_symmetric", "symmetry_classes",
     "channel_labels", "delayed_self_terms", "network_system", "paper_functional",
 ]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    if not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
+        return importlib.import_module(f"{__name__}.{name}")  # a submodule, as the eager imports made it available
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

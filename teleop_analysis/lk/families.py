@@ -28,10 +28,12 @@ import re
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
-from ..scenario.system import LinearDelaySystem
 from .lmi import LMI, Block, Term, selector
+
+if TYPE_CHECKING:  # annotations only: the command line's help reads the families without the scenario loader
+    from ..scenario.system import LinearDelaySystem
 
 __all__ = ["Functional", "DelayIndependent", "Jensen", "Wirtinger", "BesselLegendre", "FAMILIES", "family",
            "HIERARCHY", "MAX_ORDER"]

@@ -9,12 +9,13 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
-
+from typing import TYPE_CHECKING, Callable
 
 from ..claims import Ledger
 from ..files import write_text
-from ..figures import FigureSpec, report_figures, save_figure, styled
+
+if TYPE_CHECKING:  # matplotlib is imported by the functions that draw: `report` checks its folder without it
+    from ..figures import FigureSpec
 
 __all__ = ["FigureRecord", "write_ledger", "write_figures", "draw_figure", "write_captions", "check_outdir"]
 
@@ -102,6 +103,8 @@ def write_figures(outdir: Path | str, specs: list[FigureSpec] | None = None,
     -------
     list of FigureRecord
     """
+    from ..figures import report_figures
+
     figdir = check_outdir(outdir) / subfolder if subfolder else check_outdir(outdir)
     figdir.mkdir(exist_ok=True)
     records = []
@@ -127,6 +130,8 @@ def draw_figure(spec: FigureSpec, figdir: Path | str) -> FigureRecord:
     -------
     FigureRecord
     """
+    from ..figures import save_figure, styled
+
     with styled():
         fig = spec.draw()
         files = save_figure(fig, Path(figdir), spec.name)

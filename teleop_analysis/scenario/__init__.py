@@ -12,17 +12,24 @@ radii), `shape` (the formation shape of (15)-(16)), `network` (the `Network` typ
 overrides) and `system` (a linear delay system as exact data, for certificates).
 """
 
-from .channels import CHANNELS, Channel, ExpressionDelay, PacketLossChannel, TableDelay, TraceDelay, parse_delay
-from .errors import GraphAssumptionError, ScenarioError
-from .forcing import Forcing
-from .graph import NODE_KINDS, Edge, Graph, Node, paper_graph
-from .history import History
-from .loader import (DEFAULT_SCENARIO, apply_overrides, load_network, network_from_dict, network_from_text,
-                     parse_overrides, read_scenario_text)
-from .network import LEVELS, Network, NodeSpec, Operator
-from .obstacles import DEFAULT_GRADIENT_CAP, Obstacle, Potential, Signal, gradient_cap, saturation_radius, validate_radii
-from .shape import FormationShape, default_shape, heading_shape
-from .system import LinearDelaySystem, load_system, system_from_text
+import importlib
+import importlib.util
+
+_EXPORTS = {
+    "CHANNELS": "channels", "Channel": "channels", "ExpressionDelay": "channels", "PacketLossChannel": "channels",
+    "TableDelay": "channels", "TraceDelay": "channels", "parse_delay": "channels", "GraphAssumptionError": "errors",
+    "ScenarioError": "errors", "Forcing": "forcing", "NODE_KINDS": "graph", "Edge": "graph", "Graph": "graph",
+    "Node": "graph", "paper_graph": "graph", "History": "history", "DEFAULT_SCENARIO": "loader",
+    "apply_overrides": "loader", "load_network": "loader", "network_from_dict": "loader",
+    "network_from_text": "loader", "parse_overrides": "loader", "read_scenario_text": "loader", "LEVELS": "network",
+    "Network": "network", "NodeSpec": "network", "Operator": "network", "DEFAULT_GRADIENT_CAP": "obstacles",
+    "Obstacle": "obstacles", "Potential": "obstacles", "Signal": "obstacles", "gradient_cap": "obstacles",
+    "saturation_radius": "obstacles", "validate_radii": "obstacles", "FormationShape": "shape",
+    "default_shape": "shape", "heading_shape": "shape", "LinearDelaySystem": "system", "load_system": "system",
+    "system_from_text": "system",
+}
+"""Each name of the package and the module it comes from, imported when first asked for: a module that needs one
+light part (`schema`, `errors`, `graph`) does not import the loader, sympy and scipy with it."""
 
 __all__ = [
     "ScenarioError", "GraphAssumptionError",
@@ -36,3 +43,17 @@ __all__ = [
     "apply_overrides", "read_scenario_text",
     "LinearDelaySystem", "load_system", "system_from_text",
 ]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    if not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
+        return importlib.import_module(f"{__name__}.{name}")  # a submodule, as the eager imports made it available
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

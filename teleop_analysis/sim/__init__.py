@@ -9,18 +9,36 @@ differentiates a run by casadi's AD; `teleop_analysis.sim.study` sweeps a scenar
 measures the runs by the metrics of `teleop_analysis.sim.metrics`.
 """
 
-from .batch import Sensitivity, SweepResults, horizon_function, sensitivity, sweep, sync_error
-from .build import build_plan
-from .errors import SimulationDivergedError
-from .grid import choose_step, stiffness_rate
-from .methods import (DP8, METHODS, RK4_STABILITY_LIMIT, Auto, Expo, ExpoGraded, Gauss2, Method, Plan, RK4,
-                      Varying, method_names)
-from .results import Results
-from .run import simulate
-from .settings import Settings
+import importlib
+import importlib.util
+
+_EXPORTS = {
+    "Sensitivity": "batch", "SweepResults": "batch", "horizon_function": "batch", "sensitivity": "batch",
+    "sweep": "batch", "sync_error": "batch", "build_plan": "build", "SimulationDivergedError": "errors",
+    "choose_step": "grid", "stiffness_rate": "grid", "DP8": "methods", "METHODS": "methods",
+    "RK4_STABILITY_LIMIT": "methods", "Auto": "methods", "Expo": "methods", "ExpoGraded": "methods",
+    "Gauss2": "methods", "Method": "methods", "Plan": "methods", "RK4": "methods", "Varying": "methods",
+    "method_names": "methods", "Results": "results", "simulate": "run", "Settings": "settings",
+}
+"""Each name of the package and the module it comes from, imported when first asked for: the command line's
+help reads the metrics and the methods without building the model floor first."""
 
 __all__ = ["simulate", "Settings", "Results", "SimulationDivergedError", "Plan", "build_plan", "choose_step",
            "stiffness_rate", "METHODS", "Method", "Auto", "RK4", "Gauss2", "Expo", "ExpoGraded", "DP8", "Varying",
            "method_names",
            "RK4_STABILITY_LIMIT", "sweep", "SweepResults", "sensitivity", "Sensitivity", "horizon_function",
            "sync_error"]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    if not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
+        return importlib.import_module(f"{__name__}.{name}")  # a submodule, as the eager imports made it available
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
