@@ -62,3 +62,17 @@ def test_a_notebook_waits_for_the_derivation_modules_its_code_imports(tmp_path):
     assert _claims_shown(nb) == {"claims_of", "section4", "potential", "master"}, \
         "magics read as no code, a cell magic's cell and markdown as none"
     assert _claims_shown(_notebook(tmp_path / "free.ipynb", "import teleop_analysis\n")) == set()
+
+
+def test_a_failure_listing_the_derivations_reaches_the_report_as_itself(monkeypatch, tmp_path):
+    from teleop_analysis import derivations
+    from teleop_analysis.cli.report import build
+
+    def broken():
+        raise RuntimeError("a derivation module failed to import")
+
+    monkeypatch.setattr(derivations, "modules", broken)
+    for jobs in (1, 2):  # found in a thread beside the workers, or here before the tasks that need them
+        monkeypatch.setattr(tasks, "run_task", lambda kind, name, out, kernel: (kind, name, None, 0.0))
+        with pytest.raises(RuntimeError, match="a derivation module failed to import"):
+            build(tmp_path, jobs, [])

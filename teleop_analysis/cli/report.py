@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import ast
 import json
+import threading
 import time
 from pathlib import Path
 
@@ -171,16 +172,34 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
     found = {}
     runs = RUNS
 
+    def find_parts():
+        try:
+            from ..derivations import modules
+            from ..figures import report_figures
+
+            found["mods"], found["specs"] = [m.__name__ for m in modules()], report_figures()
+        except BaseException as exc:  # noqa: BLE001 - raised again where the tasks need them
+            found["error"] = exc
+
+    # The derivation and figure modules are imported in a thread (seconds) while the workers run the first tasks:
+    # only the tasks after those need them. With one process the tasks run here, and a notebook is forked from here
+    # only while no other thread runs: then they are imported after the first tasks.
+    finder = threading.Thread(target=find_parts, name="report-find-parts", daemon=True)
+    if jobs > 1:
+        finder.start()
+
     def tasks():
         free = [p for p in notebooks if not _claims_shown(p)]
-        # submitted before this process imports the derivations and figures: the workers start meanwhile
         yield from [runs] + [("notebook", str(p)) for p in free]
-        from ..derivations import modules
-        from ..figures import report_figures
+        if jobs > 1:
+            finder.join()
+        else:
+            find_parts()
+        if "error" in found:
+            raise found["error"]
         from ..figures.section5 import ANIMATION_NAME
 
-        found["mods"] = mods = [m.__name__ for m in modules()]
-        found["specs"] = specs = report_figures()
+        mods, specs = found["mods"], found["specs"]
         readers = [m for m in mods if m.rsplit(".", 1)[-1] in RUNS_READERS]
         yield from [("claims", m) for m in mods if m not in readers]
         yield from [("claims", m, [runs]) for m in readers]
