@@ -10,7 +10,8 @@ Usage (from the repository root)::
 ``--compare CHECKOUT`` instead runs the cold report of another checkout (with its own ``.venv``, e.g. ``git
 worktree add ../old REV`` and ``make -C ../old .venv/.installed-stamp``) and of this one, alternating which goes
 first, and prints both walls, the CPU time of each (user + system of every process it started: less sensitive
-than the wall to other jobs on the machine) and their ratios per round; the two reports must be the same bytes.
+than the wall to other jobs on the machine) and their ratios per round; the two reports must be the same bytes
+but for ``index.html``, whose table of installed distributions is each environment's.
 
 Each round runs ``teleop-analysis report`` into an empty folder (empty cache) with ``--kernel jupyter`` and then
 with ``--kernel fork``, alternating which goes first, and then once more into the folder the fork run filled (its
@@ -69,23 +70,25 @@ def compare(other: Path, rounds: int) -> int:
                 label = other.name if name == "other" else "this checkout"
                 print(f"| {r + 1} | {label} | {got[name][0]:.1f} | {got[name][1]:.1f} | {got[name][2]:.1f} |",
                       flush=True)
-            bad = differing(Path(tmp) / f"other{r}", Path(tmp) / f"this{r}")
+            # index.html lists the installed distributions: two checkouts' environments may differ there
+            bad = differing(Path(tmp) / f"other{r}", Path(tmp) / f"this{r}", skip=("index.html",))
             if bad:
                 sys.exit(f"the two reports differ in {len(bad)} files: {bad[:5]}")
             rows.append((got["other"][0] / got["this"][0], got["other"][2] / got["this"][2]))
             for name in got:
                 shutil.rmtree(Path(tmp) / f"{name}{r}", ignore_errors=True)
     print(f"\n{other.name} / this checkout, per round: wall {', '.join(f'{w:.2f}x' for w, _ in rows)}; CPU "
-          f"{', '.join(f'{c:.2f}x' for _, c in rows)}; the two reports are the same bytes in every file")
+          f"{', '.join(f'{c:.2f}x' for _, c in rows)}; the two reports are the same bytes in every file but index.html "
+          "(its table of installed distributions is each environment's)")
     return 0
 
 
-def differing(a: Path, b: Path) -> list[str]:
-    """Files of report `a` that are missing from `b` or differ from it (the caches left out)."""
+def differing(a: Path, b: Path, skip: tuple = ()) -> list[str]:
+    """Files of report `a` that are missing from `b` or differ from it (the caches and `skip` left out)."""
     out = []
     for path in sorted(a.rglob("*")):
         rel = path.relative_to(a)
-        if path.is_dir() or rel.parts[0] == ".cache":
+        if path.is_dir() or rel.parts[0] == ".cache" or str(rel) in skip:
             continue
         if not (b / rel).is_file() or not filecmp.cmp(path, b / rel, shallow=False):
             out.append(str(rel))
