@@ -128,3 +128,16 @@ def test_the_report_gives_its_processes_one_blas_thread_and_keeps_a_value_the_us
     assert set(added) == set(BLAS_THREADS) - {"OPENBLAS_NUM_THREADS"} and set(added.values()) == {"1"}
     assert env["OPENBLAS_NUM_THREADS"] == "4" and all(env[v] == "1" for v in added)
     assert one_blas_thread(env) == {}  # a second call changes nothing
+
+
+def test_the_command_line_builds_its_parser_without_the_symbolic_and_solver_libraries():
+    """Every command (and ``--help``) starts without importing sympy, scipy, cvxpy or the notebook stack: the
+    packages import a module when a name of it is first asked for. A new Python process, so nothing imported by
+    other tests counts."""
+    import subprocess
+    import sys
+
+    code = ("import sys, teleop_analysis.cli as c; c.build_parser(); "
+            "print(' '.join(m for m in ('sympy', 'scipy', 'cvxpy', 'nbformat', 'dask', 'xarray') if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    assert done.stdout.strip() == "", f"the parser imported {done.stdout.strip()}"

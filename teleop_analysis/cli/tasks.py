@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import multiprocessing
 import os
 import time
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 __all__ = ["BLAS_THREADS", "RUNS", "RUNS_READERS", "one_blas_thread", "worker_environment", "report_section5",
@@ -138,9 +140,6 @@ def run_tasks(tasks, out: Path, jobs: int, kernel: str = "auto"):
             yield result
         queue.check_empty()
         return
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
     with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_headless) as pool:
         running = {}
         try:
