@@ -18,8 +18,7 @@ exactly, so a certificate holds whatever the solver's tolerance:
 - `recheck`: an independent checker (standard library and sympy only): ``python recheck.py CERT.json``.
 """
 
-import importlib
-import importlib.util
+from .._lazy import lazy_exports
 
 _EXPORTS = {
     "Certificate": "certificate", "read_certificate": "certificate", "write_json_atomic": "certificate",
@@ -52,15 +51,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
-        return importlib.import_module(f"{__name__}.{name}")  # a submodule, as the eager imports made it available
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -12,8 +12,7 @@ radii), `shape` (the formation shape of (15)-(16)), `network` (the `Network` typ
 overrides) and `system` (a linear delay system as exact data, for certificates).
 """
 
-import importlib
-import importlib.util
+from .._lazy import lazy_exports
 
 _EXPORTS = {
     "CHANNELS": "channels", "Channel": "channels", "ExpressionDelay": "channels", "PacketLossChannel": "channels",
@@ -45,15 +44,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
-        return importlib.import_module(f"{__name__}.{name}")  # a submodule, as the eager imports made it available
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())

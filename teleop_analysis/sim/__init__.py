@@ -9,8 +9,7 @@ differentiates a run by casadi's AD; `teleop_analysis.sim.study` sweeps a scenar
 measures the runs by the metrics of `teleop_analysis.sim.metrics`.
 """
 
-import importlib
-import importlib.util
+from .._lazy import lazy_exports
 
 _EXPORTS = {
     "Sensitivity": "batch", "SweepResults": "batch", "horizon_function": "batch", "sensitivity": "batch",
@@ -30,15 +29,4 @@ __all__ = ["simulate", "Settings", "Results", "SimulationDivergedError", "Plan",
            "sync_error"]
 
 
-def __getattr__(name: str):
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
-        globals()[name] = value
-        return value
-    if not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
-        return importlib.import_module(f"{__name__}.{name}")  # a submodule, as the eager imports made it available
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
