@@ -8,13 +8,14 @@ from functools import lru_cache
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..cache import cached, fingerprint
 from ..codegen import numpy_function
 from ..section3 import rest_operator_force
 from ..model.printed import potential as printed_potential_eqs
 from ..scenario.obstacles import DEFAULT_GRADIENT_CAP, saturation_radius
 from ..section3 import obstacle_gradient, obstacle_potential
 from ..model.symbols import R_det, eta_obs, r_av, x_f, x_obs, y_f, y_obs
-from ..scaled_law import error_norm_closed_form, simulate
+from ..scaled_law import ScaledLawResult, error_norm_closed_form, simulate
 from . import COLUMN_WIDTH, FigureSpec, styled
 
 __all__ = ["ORDER", "figures", "BV_CASE", "PAPER_OBSTACLE", "draw_error_norm", "draw_speed", "draw_potential_field",
@@ -311,8 +312,27 @@ def draw_master_rest_force(q_f_delayed: float = 1.0, K: float = 10.0, K_m: float
 
 
 def _runs(case: dict):
-    """The scaled and unscaled simulations of one case."""
-    common = dict(t_final=case["t_final"], n_steps=case["n_steps"])
-    sc = simulate(case["state0"], case["target"], case["d"], case["k"], case["k1"], case["k2"], **common)
-    un = simulate(case["state0"], case["target"], case["d"], case["k"], scaled=False, **common)
-    return sc, un
+    """The scaled and unscaled simulations of one case (computed once for all of a report's processes: two
+    figures and notebook 03 draw them; building the law's functions is most of the cost)."""
+    def compute():
+        common = dict(t_final=case["t_final"], n_steps=case["n_steps"])
+        sc = simulate(case["state0"], case["target"], case["d"], case["k"], case["k1"], case["k2"], **common)
+        un = simulate(case["state0"], case["target"], case["d"], case["k"], scaled=False, **common)
+        return sc, un
+
+    return cached(f"figures.scaled_law_runs.{fingerprint(case)}", compute, _save_runs, _load_runs, suffix=".npz")
+
+
+_RUN_FIELDS = ("t", "state", "setpoint", "setpoint_velocity", "error", "command", "velocity")
+
+
+def _save_runs(runs, path) -> None:
+    arrays = {f"{i}.{name}": getattr(run, name) for i, run in enumerate(runs) for name in _RUN_FIELDS}
+    with open(path, "wb") as fh:
+        np.savez(fh, scaled=np.array([run.scaled for run in runs]), **arrays)
+
+
+def _load_runs(path):
+    with np.load(path, allow_pickle=False) as z:
+        return tuple(ScaledLawResult(**{name: z[f"{i}.{name}"] for name in _RUN_FIELDS}, scaled=bool(flag))
+                     for i, flag in enumerate(z["scaled"]))
