@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from ..files import write_text
-from .tasks import RUNS, RUNS_READERS, run_tasks, worker_environment
+from .tasks import RUNS, claims_tasks, run_tasks, worker_environment
 from .verify import DEFAULT_OUT
 
 __all__ = ["add_parser", "build", "INCOMPLETE"]
@@ -170,7 +170,6 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
     """
     (out / "figures").mkdir(exist_ok=True)
     found = {}
-    runs = RUNS
 
     def find_parts():
         try:
@@ -189,8 +188,9 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
         finder.start()
 
     def tasks():
-        free = [p for p in notebooks if not _claims_shown(p)]
-        yield from [runs] + [("notebook", str(p)) for p in free]
+        shown = {p: _claims_shown(p) for p in notebooks}
+        free = [p for p in notebooks if not shown[p]]
+        yield from [RUNS] + [("notebook", str(p)) for p in free]
         if jobs > 1:
             finder.join()
         else:
@@ -200,15 +200,12 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
         from ..figures.section5 import ANIMATION_NAME
 
         mods, specs = found["mods"], found["specs"]
-        readers = [m for m in mods if m.rsplit(".", 1)[-1] in RUNS_READERS]
-        yield from [("claims", m) for m in mods if m not in readers]
-        yield from [("claims", m, [runs]) for m in readers]
+        yield from claims_tasks(mods)
         for p in notebooks:
             if p not in free:
-                yield "notebook", str(p), [runs] + [("claims", m) for m in mods
-                                                    if m.rsplit(".", 1)[-1] in _claims_shown(p)]
-        yield "animation", ANIMATION_NAME, [runs]
-        yield from [("figure", s.name, [runs]) for s in specs]
+                yield "notebook", str(p), [RUNS] + [("claims", m) for m in mods if m.rsplit(".", 1)[-1] in shown[p]]
+        yield "animation", ANIMATION_NAME, [RUNS]
+        yield from [("figure", s.name, [RUNS]) for s in specs]
 
     claims, pages, work = {}, {}, 0.0
     for kind, name, result, seconds in run_tasks(tasks(), out, jobs, kernel):
@@ -236,26 +233,18 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
 
 def _claims_shown(path: Path) -> set[str]:
     """The derivation modules (by short name) a notebook's code cells import, whose claims it shows: it runs after
-    them. IPython's magics (a line starting with ``%`` or ``!``) are read as no code; a cell magic's cell as none."""
+    them. Read as the notebook's kernel reads the cells (`forked_kernel.code_imports`: magics transformed)."""
+    from ..report.forked_kernel import code_imports
+
     package = "teleop_analysis.derivations"
+    cells = json.loads(path.read_text(encoding="utf-8")).get("cells", [])
     found = set()
-    for cell in json.loads(path.read_text(encoding="utf-8")).get("cells", []):
-        if cell.get("cell_type") != "code":
-            continue
-        lines = "".join(cell.get("source", "")).splitlines()
-        if lines and lines[0].startswith("%%"):
-            continue
-        code = "\n".join(line[:len(line) - len(line.lstrip())] + "pass" if line.lstrip()[:1] in ("%", "!") else line
-                         for line in lines)
-        try:
-            tree = ast.parse(code)
-        except SyntaxError:
-            continue
-        for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom) and node.module == package:
-                found.update(alias.name for alias in node.names)
-            elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith(package + "."):
-                found.add(node.module.split(".")[2])
-            elif isinstance(node, ast.Import):
-                found.update(a.name.split(".")[2] for a in node.names if a.name.startswith(package + "."))
+    for node in code_imports(("".join(c.get("source", "")) for c in cells if c.get("cell_type") == "code"),
+                             nested=True):
+        if isinstance(node, ast.ImportFrom) and node.module == package:
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").startswith(package + "."):
+            found.add(node.module.split(".")[2])
+        elif isinstance(node, ast.Import):
+            found.update(a.name.split(".")[2] for a in node.names if a.name.startswith(package + "."))
     return found

@@ -15,8 +15,8 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
-__all__ = ["BLAS_THREADS", "RUNS", "RUNS_READERS", "one_blas_thread", "worker_environment", "report_section5",
-           "run_tasks", "run_task"]
+__all__ = ["BLAS_THREADS", "RUNS", "RUNS_READERS", "claims_tasks", "one_blas_thread", "worker_environment",
+           "report_section5", "run_tasks", "run_task"]
 
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 """The variables that set the threads of numpy's BLAS, each set to 1 for the report's processes."""
@@ -27,6 +27,23 @@ RUNS = ("runs", "section5")
 RUNS_READERS = ("section5", "time_varying_delay")
 """The derivation modules whose claims show the Section V runs: their tasks wait for `RUNS` (else they would
 compute the same runs themselves, at the same time)."""
+
+
+def claims_tasks(modules: list[str]) -> list[tuple]:
+    """The claims tasks of the derivation `modules` (by full name), for `run_tasks`: those of `RUNS_READERS` wait
+    for `RUNS`, after the others.
+
+    Parameters
+    ----------
+    modules : list of str
+        E.g. ``"teleop_analysis.derivations.section4"``.
+
+    Returns
+    -------
+    list of tuple
+    """
+    readers = [m for m in modules if m.rsplit(".", 1)[-1] in RUNS_READERS]
+    return [("claims", m) for m in modules if m not in readers] + [("claims", m, [RUNS]) for m in readers]
 
 
 def report_section5(outdir: Path, animation: bool = True) -> list[Path]:

@@ -68,8 +68,7 @@ def _whole_ledger(out: Path, jobs: int):
     claims = {}
     with tasks.worker_environment(out):  # the report's cache, for the workers too
         # the Section V runs first: the modules whose claims show them read them, on either process, from the cache
-        todo = [tasks.RUNS] + [("claims", n) for n in names if n.rsplit(".", 1)[-1] not in tasks.RUNS_READERS]
-        todo += [("claims", n, [tasks.RUNS]) for n in names if n.rsplit(".", 1)[-1] in tasks.RUNS_READERS]
+        todo = [tasks.RUNS, *tasks.claims_tasks(names)]
         for kind, name, result, seconds in tasks.run_tasks(todo, out, jobs):
             if kind == "runs":
                 print(f"  ran      {'the Section V runs':<28} {seconds:6.1f} s", file=sys.stderr, flush=True)

@@ -36,7 +36,8 @@ import tempfile
 import warnings
 from pathlib import Path
 
-__all__ = ["INLINE_BACKEND", "IRI_GRAMMAR", "available", "skip_iri_grammar", "preload", "execute"]
+__all__ = ["INLINE_BACKEND", "IRI_GRAMMAR", "available", "skip_iri_grammar", "code_imports", "preload",
+           "execute"]
 
 INLINE_BACKEND = "module://matplotlib_inline.backend_inline"
 """The matplotlib backend of a Jupyter kernel: figures left open by a cell are shown as its outputs."""
@@ -105,23 +106,43 @@ def preload(nb) -> None:
             pass
 
 
-def _imported_modules(nb) -> list[str]:
+def code_imports(sources, nested: bool = False) -> list:
+    """The import statements of code cells, with IPython's magics read as the kernel runs them.
+
+    Parameters
+    ----------
+    sources : iterable of str
+        The code cells' sources.
+    nested : bool
+        Also the imports inside blocks (``if``, ``def``, ...), not only those at a cell's top level. A cell that
+        is not Python once its magics are transformed has none (a cell magic's body is a string argument then).
+
+    Returns
+    -------
+    list of ast.Import or ast.ImportFrom
+        In the order of the cells.
+    """
     from IPython.core.inputtransformer2 import TransformerManager
 
-    names = []
     transform = TransformerManager().transform_cell  # magics become Python, as the kernel runs them
-    for cell in nb.cells:
-        if cell.cell_type != "code":
-            continue
+    found = []
+    for source in sources:
         try:
-            tree = ast.parse(transform(cell.source))
+            tree = ast.parse(transform(source))
         except SyntaxError:
             continue
-        for node in tree.body:
-            if isinstance(node, ast.Import):
-                names.extend(alias.name for alias in node.names)
-            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-                names.append(node.module)
+        found += [node for node in (ast.walk(tree) if nested else tree.body)
+                  if isinstance(node, (ast.Import, ast.ImportFrom))]
+    return found
+
+
+def _imported_modules(nb) -> list[str]:
+    names = []
+    for node in code_imports(c.source for c in nb.cells if c.cell_type == "code"):
+        if isinstance(node, ast.Import):
+            names.extend(alias.name for alias in node.names)
+        elif node.level == 0 and node.module:
+            names.append(node.module)
     return list(dict.fromkeys(names))
 
 
