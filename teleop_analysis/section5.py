@@ -22,7 +22,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .cache import cached
+from .sim.results import cached_results
 from .scenario.channels import Channel
 from .scenario.loader import load_network, network_from_text
 from .scenario.network import Network
@@ -243,8 +243,7 @@ def shared_run(name: str, path: str | Path | None, overrides: Sequence[str] = ()
         The network loaded from the scenario and the run's results, computed here or read back from the
         cache (equal: a saved run loads to the same arrays).
     """
-    results = cached(name, lambda: run_scenario(path, overrides).results, lambda res, file: res.save(file),
-                     Results.load, suffix=".npz")
+    results = cached_results(name, lambda: run_scenario(path, overrides).results)
     return Section5Run(load_network(path, list(overrides)), results)
 
 

@@ -25,13 +25,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .cache import cached
 from .scenario.channels import Channel, ExpressionDelay, PacketLossChannel, TableDelay, TraceDelay
 from .scenario.graph import paper_graph
 from .scenario.loader import DEFAULT_SCENARIO
 from .scenario.network import Network
 from .section5 import Section5Run, metrics, paper_run, shared_run
 from .sim import Results, Settings, simulate
+from .sim.results import cached_results
 
 __all__ = ["SCENARIO", "BURSTY", "SMOOTH_JITTER", "ADVERSARIAL", "Pattern", "Adversarial", "adversarial_net",
            "adversarial_runs", "window_max", "section5_runs", "section5_table", "EnergyBalance", "energy_balance",
@@ -150,13 +150,6 @@ def adversarial_net(channel, n_robots: int = 3, seed: int = 1) -> Network:
     return Network.from_graph(g, {k: tuple(rng.uniform(-3, 3, 2)) for k in g.names})
 
 
-def _shared_simulation(name: str, network: Network, settings: Settings) -> Results:
-    """`simulate`, once for every process of a report: the ledger, a figure and notebook 10 show the same runs
-    (`teleop_analysis.cache`; `name` is the entry's, one per network and settings the code here builds)."""
-    return cached(name, lambda: simulate(network, settings), lambda res, file: res.save(file), Results.load,
-                  suffix=".npz")
-
-
 def window_max(results: Results, t_max: float) -> np.ndarray:
     """``M(t) = max_k max_{s in [t - t_max, t]} |q_k(s)|_inf``: the largest coordinate over the last `t_max` s.
 
@@ -201,7 +194,9 @@ def adversarial_runs() -> tuple[Adversarial, ...]:
     out = []
     for i, pat in enumerate(ADVERSARIAL):
         net = adversarial_net(pat.channel)
-        res = _shared_simulation(f"tvd.adversarial.{i}", net, Settings(horizon=HORIZON, step=0.01, method="varying"))
+        # the ledger, a figure and notebook 10 show the same runs: simulated once for all of a report's processes
+        settings = Settings(horizon=HORIZON, step=0.01, method="varying")
+        res = cached_results(f"tvd.adversarial.{i}", lambda: simulate(net, settings))
         t_max = pat.channel.bounds(HORIZON).hi
         M = window_max(res, t_max)
         q = np.abs(np.stack([res.outputs[k] for k in res.nodes], 1)).max(axis=(1, 2))
@@ -382,7 +377,8 @@ def energy_runs() -> dict:
     out = {}
     for i, (name, ch) in enumerate(channels.items()):
         net = adversarial_net(ch)
-        res = _shared_simulation(f"tvd.energy.{i}", net, Settings(horizon=20.0, step=0.002, method="varying"))
+        settings = Settings(horizon=20.0, step=0.002, method="varying")
+        res = cached_results(f"tvd.energy.{i}", lambda: simulate(net, settings))  # once for a report (as above)
         out[name] = (net, res, energy_balance(res, net))
     return out
 

@@ -10,9 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..cache import cached
 from ..files import atomic_path
 
-__all__ = ["Results"]
+__all__ = ["Results", "cached_results"]
 
 
 @dataclass
@@ -151,3 +152,26 @@ def _jsonable(d):
             v = v.item()
         out[k] = v if isinstance(v, (str, int, float, bool, type(None), list)) else str(v)
     return out
+
+
+def cached_results(name: str, compute) -> Results:
+    """`compute()`, a run, or the same run an earlier process of a report saved under `name`
+    (`teleop_analysis.cache.cached`, through `Results.save` and `Results.load`: the same arrays).
+
+    Parameters
+    ----------
+    name : str
+        The cache entry's name, one per network and settings (e.g. ``"section5.run"``).
+    compute : callable
+        ``compute() -> Results``.
+
+    Returns
+    -------
+    Results
+
+    Notes
+    -----
+    A run of the delayed network (25)-(27) of Palafox & Spong, or of its unicycle level (Sec. V).
+    """
+    return cached(name, compute, lambda res, path: res.save(path), Results.load, suffix=".npz")
+
