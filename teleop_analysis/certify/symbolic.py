@@ -216,7 +216,7 @@ def delay_independence(robots: tuple = (1, 2, 3, 4)) -> SymbolicResult:
 
 
 def _delay_independence(robots: tuple) -> SymbolicResult:
-
+    """`delay_independence`, computed."""
     checks, ok = [], True
     x = sp.Symbol("x", nonnegative=True)
     y = sp.Symbol("y", real=True)

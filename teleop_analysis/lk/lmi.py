@@ -17,8 +17,6 @@ value comes from the delays ``h_k``, the decay rate ``beta`` and the rational lo
 
 from __future__ import annotations
 
-import hashlib
-
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Mapping, Sequence
@@ -26,6 +24,7 @@ from typing import Mapping, Sequence
 import flint
 import numpy as np
 
+from ..cache import fingerprint
 from .exact import to_fmpq
 
 __all__ = ["Term", "Block", "LMI", "PARAMETER_KINDS", "parameter_values", "selector"]
@@ -116,10 +115,10 @@ class LMI:
         Returns
         -------
         str
-            A SHA-256 of their text, computed once.
+            `teleop_analysis.cache.fingerprint` of them, computed once.
         """
         if not self._digest:
-            self._digest = hashlib.sha256(repr((self.variables, self.blocks, self.n_delays)).encode()).hexdigest()
+            self._digest = fingerprint(self.variables, self.blocks, self.n_delays)
         return self._digest
 
     # -- floating point -------------------------------------------------------------------------------------

@@ -11,7 +11,6 @@ Used for the functionals generalising (28)-(30).
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import time
@@ -22,7 +21,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ..cache import cache_folder, cached
+from ..cache import cache_folder, cached, fingerprint
 from .exact import positive_definite, positive_semidefinite, round_symmetric
 from .lmi import LMI
 
@@ -181,9 +180,9 @@ def solve_lmi(lmi: LMI, params: Mapping[str, Fraction], settings: SolverSettings
     """
     if cache_folder() is None:
         return _solve_lmi(lmi, params, settings)
-    key = hashlib.sha256(repr((lmi.digest(), sorted((k, str(v)) for k, v in params.items()), settings)).encode())
-    return cached(f"lmi.{key.hexdigest()[:24]}", lambda: _solve_lmi(lmi, params, settings), _save_outcome,
-                  _load_outcome, suffix=".npz")
+    key = fingerprint(lmi.digest(), sorted((k, str(v)) for k, v in params.items()), settings)
+    return cached(f"lmi.{key}", lambda: _solve_lmi(lmi, params, settings), _save_outcome, _load_outcome,
+                  suffix=".npz")
 
 
 def _save_outcome(outcome: SolverOutcome, path) -> None:
