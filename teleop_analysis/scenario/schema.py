@@ -51,7 +51,7 @@ def is_finite_number(value) -> bool:
     -------
     bool
     """
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return (is_integer(value) or isinstance(value, float)) and math.isfinite(value)
 
 
 @dataclass(frozen=True)
