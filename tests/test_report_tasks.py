@@ -42,7 +42,7 @@ def test_in_this_process_the_order_honours_what_each_task_waits_for(monkeypatch,
     ran = []
     monkeypatch.setattr(tasks, "run_task", lambda kind, name, out, kernel: ran.append(name) or (kind, name, None, 0))
     todo = [("runs", "r"), ("claims", "m", [("runs", "r")]), ("notebook", "n", [("claims", "m")]), ("figure", "f")]
-    assert [name for _, name, _, _ in tasks.run_tasks(todo, tmp_path, 1)] == ["r", "m", "n", "f"] == ran
+    assert [name for _, name, _, _ in tasks.run_tasks(todo, tmp_path, 0)] == ["r", "m", "n", "f"] == ran
 
 
 def _notebook(path, *sources):
@@ -72,7 +72,53 @@ def test_a_failure_listing_the_derivations_reaches_the_report_as_itself(monkeypa
         raise RuntimeError("a derivation module failed to import")
 
     monkeypatch.setattr(derivations, "modules", broken)
-    for jobs in (1, 2):  # found in a thread beside the workers, or here before the tasks that need them
+    for jobs in (0, 2):  # found in a thread beside the workers, or here before the tasks that need them
         monkeypatch.setattr(tasks, "run_task", lambda kind, name, out, kernel: (kind, name, None, 0.0))
         with pytest.raises(RuntimeError, match="a derivation module failed to import"):
             build(tmp_path, jobs, [])
+
+
+def test_one_job_is_one_worker_whose_notebooks_run_in_forked_kernels_with_the_reports_settings(tmp_path, monkeypatch):
+    """``--jobs 1`` runs the tasks in one spawned worker, set up as with more: the command line's own process has
+    imported numpy (whose BLAS threads make it unsafe to fork) before it sets one BLAS thread, so tasks run there
+    executed every notebook in a new Jupyter kernel. The kernel, forked from the worker, inherits its settings."""
+    import gc
+
+    from teleop_analysis.cache import ENV
+
+    monkeypatch.delenv("SYMPY_CACHE_SIZE", raising=False)
+    monkeypatch.setenv(ENV, str(tmp_path / "cache"))
+    nb = _notebook(tmp_path / "settings.ipynb",
+                   "import gc, os\nprint('threshold', gc.get_threshold(), 'cache', os.environ['SYMPY_CACHE_SIZE'])\n")
+    with tasks.worker_environment(tmp_path):
+        ((kind, name, page, seconds),) = tasks.run_tasks([("notebook", str(nb))], tmp_path, 1)
+    assert page.error is None and page.kernel == "fork"
+    html = page.html.read_text(encoding="utf-8")
+    assert f"threshold {tasks.COLLECTOR_THRESHOLD} cache {tasks.SYMPY_CACHE_SIZE}" in html
+    assert "SYMPY_CACHE_SIZE" not in __import__("os").environ, "the caller's environment is restored"
+    assert gc.get_threshold() != tasks.COLLECTOR_THRESHOLD, "this process keeps its own collector"
+
+
+def test_in_this_process_the_collector_is_tuned_for_the_tasks_only(monkeypatch, tmp_path):
+    import gc
+
+    seen = []
+    before = gc.get_threshold()
+    monkeypatch.setattr(tasks, "run_task", lambda kind, name, out, kernel: seen.append(gc.get_threshold())
+                        or (kind, name, None, 0))
+    assert len(list(tasks.run_tasks([("figure", "a"), ("figure", "b")], tmp_path, 0))) == 2
+    assert seen == [tasks.COLLECTOR_THRESHOLD] * 2 and gc.get_threshold() == before
+    with pytest.raises(ValueError, match=r"jobs must be >= 0 \(0: in this process\), got -1"):
+        list(tasks.run_tasks([("figure", "a")], tmp_path, -1))
+
+
+def test_a_value_the_user_set_for_sympys_cache_is_kept(monkeypatch, tmp_path):
+    import os
+
+    monkeypatch.setenv("SYMPY_CACHE_SIZE", "5000")
+    with tasks.worker_environment(tmp_path):
+        assert os.environ["SYMPY_CACHE_SIZE"] == "5000"
+    monkeypatch.delenv("SYMPY_CACHE_SIZE")
+    with tasks.worker_environment(tmp_path):
+        assert os.environ["SYMPY_CACHE_SIZE"] == tasks.SYMPY_CACHE_SIZE
+    assert "SYMPY_CACHE_SIZE" not in os.environ

@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
                        "every part is done.\n", "report marker")
     (out / "index.html").unlink(missing_ok=True)
     notebooks = [] if args.skip_notebooks else sorted(notebook_folder(args.notebooks).glob("*.ipynb"))
-    print(f"[1/2] claims ledger, figures, the Section V run and {len(notebooks)} notebooks ({args.jobs} processes)",
+    print(f"[1/2] claims ledger, figures, the Section V run and {len(notebooks)} notebooks ({args.jobs} process{'es' if args.jobs > 1 else ''})",
           flush=True)
     # The cache under OUT/.cache is shared by the workers and notebook kernels. One BLAS thread per process: the
     # report already runs `--jobs` processes (and their notebook kernels) at once, and threaded BLAS inside each
@@ -128,8 +128,9 @@ def run(args: argparse.Namespace) -> int:
     print(f"  {'page':<24} {index}")
     print(f"  {'page links':<24} " + ("every link and image resolves, nothing external" if not problems
                                       else f"{len(problems)} PROBLEMS: " + "; ".join(problems[:5])))
+    processes = f"{args.jobs} process{'es' if args.jobs > 1 else ''}"
     print(f"  {'time':<24} {elapsed:.1f} s (ledger, figures, Section V run and notebooks {t_build - start:.1f} s "
-          f"for {work:.1f} s of work on {args.jobs} processes, page {elapsed - (t_build - start):.1f} s)")
+          f"for {work:.1f} s of work on {processes}, page {elapsed - (t_build - start):.1f} s)")
     return 1 if failed or problems else 0
 
 
@@ -141,7 +142,7 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
     out : Path
         The report folder.
     jobs : int
-        Worker processes (1: in this process).
+        Worker processes (0: in this process; see `run_tasks`).
     notebooks : list of Path
         The notebooks to execute and render.
     kernel : {"auto", "fork", "jupyter"}
@@ -181,17 +182,17 @@ def build(out: Path, jobs: int, notebooks: list[Path], kernel: str = "auto") -> 
             found["error"] = exc
 
     # The derivation and figure modules are imported in a thread (seconds) while the workers run the first tasks:
-    # only the tasks after those need them. With one process the tasks run here, and a notebook is forked from here
+    # only the tasks after those need them. With jobs = 0 the tasks run here, and a notebook is forked from here
     # only while no other thread runs: then they are imported after the first tasks.
     finder = threading.Thread(target=find_parts, name="report-find-parts", daemon=True)
-    if jobs > 1:
+    if jobs > 0:
         finder.start()
 
     def tasks():
         shown = {p: _claims_shown(p) for p in notebooks}
         free = [p for p in notebooks if not shown[p]]
         yield from [RUNS] + [("notebook", str(p)) for p in free]
-        if jobs > 1:
+        if jobs > 0:
             finder.join()
         else:
             find_parts()
