@@ -276,3 +276,26 @@ def test_workers_skip_the_iri_grammar_nbformat_never_uses_and_notebooks_may_stil
         """, tmp_path)
     assert got["marked"] and got["error"] is None
     assert "mark in the notebook: none" in got["page"], "the forked kernel did not lift the mark"
+
+
+@pytest.mark.parametrize("kernel", ["fork", "jupyter"])
+def test_a_figure_a_cell_leaves_open_is_drawn_once_into_the_image_the_page_shows(tmp_path, kernel):
+    """pyplot's REPL hook would draw it at the cell's end, and the inline backend once more into its PNG."""
+    path = _notebook(tmp_path, [
+        "import matplotlib.pyplot as plt\ndraws = []\nfig, ax = plt.subplots()\nax.plot([1, 3, 2])\n"
+        "fig.canvas.mpl_connect('draw_event', lambda event: draws.append(1));",
+        "import io\nalone = []\nother = plt.figure()\nother.canvas.mpl_connect('draw_event', lambda event: alone.append(1))\n"
+        "other.savefig(io.BytesIO(), format='png', bbox_inches='tight')\nplt.close(other)\n"
+        "print('drawn', len(draws) - len(alone), 'times more than its PNG needs')",
+    ])
+    got = _run(f"""
+        import json
+        from pathlib import Path
+        from teleop_analysis.report.page import render_notebook
+        page = render_notebook(Path({str(path)!r}), Path("out"), kernel={kernel!r})
+        print(json.dumps([page.error, page.kernel, Path(page.html).read_text()]))
+        """, tmp_path)
+    error, used, text = got
+    assert error is None and used == kernel
+    assert "drawn 0 times more than its PNG needs" in text
+    assert len(re.findall(r"<img[^>]+src=\"data:image/png;base64,", text)) == 1

@@ -216,7 +216,8 @@ def _execute_in_jupyter(nb, workdir: Path, timeout: int) -> str | None:
     from nbclient import NotebookClient
 
     error = None
-    nb.cells.insert(0, nbformat.v4.new_code_cell(_FIGURE_FORMATTER))
+    # the inline backend set up first, as the forked kernel does: pyplot's REPL hook is then in place to be taken off
+    nb.cells.insert(0, nbformat.v4.new_code_cell("%matplotlib inline\n" + _FIGURE_FORMATTER))
     env_backup = os.environ.get("MPLBACKEND")
     os.environ["MPLBACKEND"] = forked_kernel.INLINE_BACKEND  # the kernel inherits it: headless, figures shown
     try:
@@ -399,9 +400,17 @@ def write_index(outdir: Path | str, ledger: Ledger, notebooks: Iterable[Notebook
 
 # Run before a notebook's first cell when rendering it: a matplotlib Figure that a cell returns is shown as a PNG
 # even when the notebook switched matplotlib to Agg (teleop_analysis.figures does, on import), as Jupyter's
-# inline backend would; the cell is removed again before the page is written.
+# inline backend would; the cell is removed again before the page is written. It also takes pyplot's REPL hook off
+# the cell's end: that hook draws every figure a cell left open, and then the inline backend draws each again into
+# the PNG it shows and closes it, so the first drawing is never seen (1.2 s of the notebooks' 22 s; the pages are
+# the same bytes without it).
 _FIGURE_FORMATTER = ("from IPython.core.pylabtools import select_figure_formats as _sff\n"
-                     "_sff(get_ipython(), {'png'}, bbox_inches='tight')\ndel _sff")
+                     "_sff(get_ipython(), {'png'}, bbox_inches='tight')\ndel _sff\n"
+                     "import matplotlib.pyplot as _plt\n"
+                     "_hook = getattr(_plt, '_draw_all_if_interactive', None)\n"
+                     "if _hook in get_ipython().events.callbacks['post_execute']:\n"
+                     "    get_ipython().events.unregister('post_execute', _hook)\n"
+                     "del _plt, _hook")
 
 _OFFLINE_TEMPLATE = """{%- extends 'index.html.j2' -%}
 {% block html_head_js %}{% endblock html_head_js %}
