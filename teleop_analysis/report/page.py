@@ -14,6 +14,7 @@ The page holds no time stamps or timings, so two builds from the same inputs wri
 
 from __future__ import annotations
 
+import functools
 import html
 import importlib
 import importlib.metadata
@@ -660,15 +661,21 @@ def _environment_section() -> str:
 
 
 def _export_notebook(nb, title: str) -> str:
+    nb.metadata.pop("widgets", None)  # widget state would need the CDN widget manager to show
+    body, _ = _exporter().from_notebook_node(nb, resources={"metadata": {"name": title}})
+    body = _MARKDOWN_DIV.sub(lambda m: m.group(1) + _math_to_mathml(m.group(2)) + m.group(3), body)
+    return _strip_external(body)
+
+
+@functools.lru_cache(maxsize=1)
+def _exporter():
+    """The HTML exporter of every page a process renders (nbconvert's exporters convert many notebooks; its
+    templates are then loaded and compiled once: half of each page's export time after the first)."""
     import jinja2
     from nbconvert import HTMLExporter
 
-    exporter = HTMLExporter(template_name="lab", extra_loaders=[jinja2.DictLoader({"offline.html.j2": _OFFLINE_TEMPLATE})],
-                            template_file="offline.html.j2", embed_images=True, exclude_anchor_links=True)
-    nb.metadata.pop("widgets", None)  # widget state would need the CDN widget manager to show
-    body, _ = exporter.from_notebook_node(nb, resources={"metadata": {"name": title}})
-    body = _MARKDOWN_DIV.sub(lambda m: m.group(1) + _math_to_mathml(m.group(2)) + m.group(3), body)
-    return _strip_external(body)
+    return HTMLExporter(template_name="lab", extra_loaders=[jinja2.DictLoader({"offline.html.j2": _OFFLINE_TEMPLATE})],
+                        template_file="offline.html.j2", embed_images=True, exclude_anchor_links=True)
 
 
 _MARKDOWN_DIV = re.compile(r'(<div class="[^"]*jp-MarkdownOutput[^"]*"[^>]*>)(.*?)(</div>)', re.S)
