@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from ..files import write_text
-from .tasks import RUNS, claims_tasks, run_tasks, worker_environment
+from .tasks import RUNS, claims_tasks, processes, run_tasks, worker_environment
 from .verify import DEFAULT_OUT
 
 __all__ = ["add_parser", "build", "INCOMPLETE"]
@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
                        "every part is done.\n", "report marker")
     (out / "index.html").unlink(missing_ok=True)
     notebooks = [] if args.skip_notebooks else sorted(notebook_folder(args.notebooks).glob("*.ipynb"))
-    print(f"[1/2] claims ledger, figures, the Section V run and {len(notebooks)} notebooks ({args.jobs} process{'es' if args.jobs > 1 else ''})",
+    print(f"[1/2] claims ledger, figures, the Section V run and {len(notebooks)} notebooks ({processes(args.jobs)})",
           flush=True)
     # The cache under OUT/.cache is shared by the workers and notebook kernels. One BLAS thread per process: the
     # report already runs `--jobs` processes (and their notebook kernels) at once, and threaded BLAS inside each
@@ -128,9 +128,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"  {'page':<24} {index}")
     print(f"  {'page links':<24} " + ("every link and image resolves, nothing external" if not problems
                                       else f"{len(problems)} PROBLEMS: " + "; ".join(problems[:5])))
-    processes = f"{args.jobs} process{'es' if args.jobs > 1 else ''}"
     print(f"  {'time':<24} {elapsed:.1f} s (ledger, figures, Section V run and notebooks {t_build - start:.1f} s "
-          f"for {work:.1f} s of work on {processes}, page {elapsed - (t_build - start):.1f} s)")
+          f"for {work:.1f} s of work on {processes(args.jobs)}, page {elapsed - (t_build - start):.1f} s)")
     return 1 if failed or problems else 0
 
 

@@ -16,8 +16,8 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
-__all__ = ["BLAS_THREADS", "COLLECTOR_THRESHOLD", "SYMPY_CACHE_SIZE", "RUNS", "RUNS_READERS", "claims_tasks", "one_blas_thread", "worker_environment",
-           "report_section5", "run_tasks", "run_task"]
+__all__ = ["BLAS_THREADS", "COLLECTOR_THRESHOLD", "SYMPY_CACHE_SIZE", "RUNS", "RUNS_READERS", "claims_tasks",
+           "one_blas_thread", "worker_environment", "report_section5", "run_tasks", "run_task", "processes"]
 
 BLAS_THREADS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 """The variables that set the threads of numpy's BLAS, each set to 1 for the report's processes."""
@@ -39,6 +39,21 @@ RUNS = ("runs", "section5")
 RUNS_READERS = ("section5", "time_varying_delay")
 """The derivation modules whose claims show the Section V runs: their tasks wait for `RUNS` (else they would
 compute the same runs themselves, at the same time)."""
+
+
+def processes(jobs: int) -> str:
+    """The words `report` and `verify` print for their `jobs`: ``"1 process"``, ``"2 processes"``.
+
+    Parameters
+    ----------
+    jobs : int
+        The worker processes.
+
+    Returns
+    -------
+    str
+    """
+    return f"{jobs} process{'es' if jobs > 1 else ''}"
 
 
 def claims_tasks(modules: list[str]) -> list[tuple]:

@@ -63,7 +63,7 @@ def _whole_ledger(out: Path, jobs: int):
 
     out = check_outdir(out, create=True)  # before the ledger's seconds of work
     names = [m.__name__ for m in modules()]
-    print(f"checking {len(names)} derivation modules on {jobs} process{'es' if jobs > 1 else ''}",
+    print(f"checking {len(names)} derivation modules on {tasks.processes(jobs)}",
           file=sys.stderr, flush=True)
     claims = {}
     with tasks.worker_environment(out):  # the report's cache, for the workers too
