@@ -86,7 +86,7 @@ def main() -> None:
     if not args.quick:
         _point("30 robots, full 32-state ball determinant", paper_graph(30, 10.0, 0.5), reduce=False)
 
-    from teleop_analysis.certify import reduce_identical
+    from teleop_analysis.spectrum import reduce_identical
 
     base = paper_graph(3, 1.0, 1.0)
     red = reduce_identical(base).reduced

@@ -54,7 +54,8 @@ def main() -> None:
     cvxpy_import = time.perf_counter() - t0
     from teleop_analysis.lk import (FAMILIES, SolverSettings, exact_check, family, network_system, parameter_values,
                                     solve_lmi)
-    from teleop_analysis.lk.symmetry import solve_lmi_symmetric, symmetry_classes
+    from teleop_analysis.lk.symmetry import solve_lmi_symmetric
+    from teleop_analysis.spectrum import interchangeable_classes
     from teleop_analysis.scenario import paper_graph
 
     names = args.families or list(FAMILIES)
@@ -71,7 +72,7 @@ def main() -> None:
         terms = time.perf_counter() - tb
         params = parameter_values(system.delays, Fraction(0), tuple(Fraction(1) for _ in system.delays))
         phi = next(b.size for b in lmi.blocks if b.name == "-Phi")
-        classes = symmetry_classes(system)
+        classes = interchangeable_classes(system)
         full = sym = math.nan
         outcome = None
         if phi <= args.max_phi:

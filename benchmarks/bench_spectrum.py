@@ -48,8 +48,8 @@ import numpy as np  # noqa: E402
 from timing import best_of  # noqa: E402
 
 from teleop_analysis.scenario import paper_graph  # noqa: E402
-from teleop_analysis.spectrum import (generator_matrix, pade_closed_loop, reduce_identical_leaves,  # noqa: E402
-                                      rightmost_roots, stability_chart, system_from_graph)
+from teleop_analysis.spectrum import (generator_matrix, pade_closed_loop, reduce_identical,  # noqa: E402
+                                      rightmost_roots, stability_chart)
 
 K, T = 10.0, 0.5
 
@@ -59,7 +59,7 @@ def one_evaluation(n: int) -> list[str]:
     g = paper_graph(n, K, T)
     t_ours, ours = best_of(lambda: rightmost_roots(g, n_roots=2), limit=np.inf)
     t_full, full = best_of(lambda: rightmost_roots(g, n_roots=2, reduce=False), repeat=1)
-    reduced = reduce_identical_leaves(g)
+    reduced = reduce_identical(g)
     pade_closed_loop(reduced, 2)  # warm up: import python-control outside the timing
     t_pade, poles = best_of(lambda: pade_closed_loop(reduced, 10).poles(), limit=np.inf)
     ref = rightmost_roots(reduced, n_roots=2, order=60).abscissa
@@ -67,7 +67,7 @@ def one_evaluation(n: int) -> list[str]:
     rows = [
         f"| N = {n} | ours (3-node reduction, order 24, Newton) | {1e3 * t_ours:.2f} ms | "
         f"{ours.abscissa:.12g} | {abs(ours.abscissa - ref):.1e} | {ours.residuals.max():.1e} |",
-        f"| N = {n} | full network, order 24, Newton ({system_from_graph(g).n} states) | {1e3 * t_full:.2f} ms "
+        f"| N = {n} | full network, order 24, Newton ({len(g.nodes)} states) | {1e3 * t_full:.2f} ms "
         f"(x{t_full / t_ours:.0f}) | {full.abscissa:.12g} | {abs(full.abscissa - ref):.1e} | "
         f"{full.residuals.max():.1e} |",
         f"| N = {n} | python-control Pade(10) LTI poles (reduced) | {1e3 * t_pade:.2f} ms (x{t_pade / t_ours:.0f}) | "
@@ -94,20 +94,16 @@ def chart(n: int, size: int) -> list[str]:
     err = float(np.max(np.abs(alpha - ref)))
     # residuals and raw discretisation error on a sub-grid
     sub = np.linspace(0, size - 1, min(10, size)).astype(int)
-    template = reduce_identical_leaves(paper_graph(n, 1.0, 1.0))
     raw_err, resid = 0.0, 0.0
-    from teleop_analysis.spectrum import DelaySystem
-
     for i in sub:
         for j in sub:
             k, tau = gains[i], delays[j]
-            s = DelaySystem(k * template.a0, tuple((tau, k * m) for _, m in template.delayed), template.names,
-                            tuple(k * r for r in template.exact_roots))
+            s = reduce_identical(paper_graph(n, k, tau))
             spec = rightmost_roots(s, n_roots=1, order=12)
             resid = max(resid, float(spec.residuals.max()))
             ev = np.linalg.eigvals(generator_matrix(s, 12))
             ev = ev[np.abs(ev.imag) * tau <= 6]
-            raw = max(float(np.max(ev.real)), max((r.real for r in s.exact_roots), default=-np.inf))
+            raw = max(float(np.max(ev.real)), max((float(r) for r in s.factor_roots()), default=-np.inf))
             raw_err = max(raw_err, abs(raw - alpha[i, j]))
     # the full (unreduced) chart, estimated from a few points
     g_full = [paper_graph(n, gains[i], delays[j]) for i, j in ((0, 0), (size // 2, size // 2), (-1, -1))]

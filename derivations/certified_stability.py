@@ -70,7 +70,7 @@ def _factorisation_claim() -> Claim:
                  "(s + K)^(N - 1) chi_red(s), chi_red of the 3-state system master, formation, robots' sum, for every "
                  "N. Reason: two robots' columns of Delta(s) agree outside their own rows, so e_rj - e_r1 is an "
                  "eigenvector of Delta(s) with eigenvalue s + K for every s, and in the basis (kept states, "
-                 "differences) Delta is block-triangular (teleop_analysis.certify.reduction, general for any twin "
+                 "differences) Delta is block-triangular (teleop_analysis.spectrum.reduction, general for any twin "
                  "states of any linear system). Sympy on the model: " + result.text() + ". The roots split off, -K "
                  "(multiplicity N - 1), are exact; the certificates enclose only the roots of chi_red.",
         correct_form=None if result.holds else "see evidence",

@@ -19,7 +19,8 @@ from teleop_analysis.certify.balls import exact_text as _x
 from teleop_analysis.claims import Claim, Outcome, ProofMethod, Verdict
 from teleop_analysis.section4 import SEC5_OUTPUTS, consensus_value, decay_rate, simulate_linear
 from teleop_analysis.scenario import Edge, Graph, paper_graph
-from teleop_analysis.spectrum import (DelaySystem, linear_matrices, rate_ceiling, rightmost_roots, spectral_abscissa,
+from teleop_analysis.scenario.system import LinearDelaySystem
+from teleop_analysis.spectrum import (linear_matrices, rate_ceiling, rightmost_roots, spectral_abscissa,
                                       stability_chart, system_from_graph)
 
 __all__ = ["ORDER", "IDS", "claims"]
@@ -187,7 +188,7 @@ def _assumption42_claim() -> Claim:
     flipped = delayed[0][1].copy()
     a0[0, 0] += 2 * flipped[0, 1]
     flipped[0, 1] = -flipped[0, 1]
-    a_neg = rightmost_roots(DelaySystem(a0, ((0.5, flipped),)), n_roots=1).abscissa
+    a_neg = rightmost_roots(LinearDelaySystem(a0.tolist(), (flipped.tolist(),), (0.5,)), n_roots=1).abscissa
     ok = a_split > -1e-10 and a_split_anch < 0 and worst < 0 and a_neg > 0
     return Claim(
         id="assumption4.2",
@@ -405,7 +406,8 @@ def _p3_slowest_root(eta: float, gain: float, tau: float, R: float, r: float) ->
     for k in slopes:
         a = a0.copy()
         a[i, i] += k
-        out.append(rightmost_roots(DelaySystem(a, tuple(delayed)), n_roots=1).abscissa)
+        out.append(rightmost_roots(LinearDelaySystem(a.tolist(), tuple(m.tolist() for _, m in delayed),
+                                                     tuple(t for t, _ in delayed)), n_roots=1).abscissa)
     return out[0], out[1]
 
 

@@ -43,7 +43,7 @@ from teleop_analysis.derivations import claims_of, section4 as s4
 from teleop_analysis.figures import section4 as figs
 from teleop_analysis.scenario import Graph, paper_graph
 from teleop_analysis.section4 import decay_rate, simulate_linear
-from teleop_analysis.spectrum import (pade_closed_loop, rate_ceiling, reduce_identical_leaves, rightmost_roots,
+from teleop_analysis.spectrum import (pade_closed_loop, rate_ceiling, reduce_identical, rightmost_roots,
                                       stability_chart, system_from_graph)
 
 paper = paper_graph(3, 10.0, 0.5)
@@ -73,7 +73,7 @@ fig = figs.draw_spectrum()
 # Padé poles approach the rightmost roots as the order grows (distance of the worst of the 3 rightmost):
 
 # %%
-reduced = reduce_identical_leaves(paper)
+reduced = reduce_identical(paper)
 roots3 = rightmost_roots(reduced, 3).roots
 pade_errors = {}
 for order in (2, 4, 6, 8, 10):
@@ -86,7 +86,8 @@ pade_errors
 
 # %%
 g0 = paper_graph(3, 10.0, 0.0)
-undelayed = np.sort(np.linalg.eigvals(system_from_graph(g0).undelayed()).real)
+a0, delayed, _ = system_from_graph(g0).to_float()
+undelayed = np.sort(np.linalg.eigvals(a0 + sum(delayed, np.zeros_like(a0))).real)
 zero_delay_error = float(np.max(np.abs(np.sort(rightmost_roots(g0, 5).roots.real) - undelayed)))
 zero_delay_error
 

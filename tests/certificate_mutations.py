@@ -28,7 +28,8 @@ import numpy as np
 
 from teleop_analysis.recheck import spectral
 from teleop_analysis.recheck import lyapunov
-from teleop_analysis.spectrum import DelaySystem, SpectrumResolutionWarning, rightmost_roots
+from teleop_analysis.scenario.system import LinearDelaySystem
+from teleop_analysis.spectrum import SpectrumResolutionWarning, rightmost_roots
 
 __all__ = ["mutate", "judge", "OUTCOMES", "TOL", "checker_for"]
 
@@ -276,10 +277,8 @@ def mutate(doc: dict, rnd: random.Random, pool: list | None = None) -> tuple[dic
 # --------------------------------------------------------------------------------------------------------- oracle
 def _float_abscissa(a0, mats, delays, scale=Fraction(1), delay_scale=Fraction(1)):
     """The rightmost root's real part by collocation at two orders that must agree (None if they do not)."""
-    a0f = np.array([[float(v * scale) for v in r] for r in a0])
-    delayed = tuple((float(t * delay_scale), np.array([[float(v * scale) for v in r] for r in m]))
-                    for t, m in zip(delays, mats))
-    system = DelaySystem(a0f, delayed)
+    system = LinearDelaySystem([[v * scale for v in r] for r in a0],
+                               [[[v * scale for v in r] for r in m] for m in mats], [t * delay_scale for t in delays])
     values = []
     for order in (24, 48):
         with warnings.catch_warnings():
@@ -356,14 +355,13 @@ def _oracle_lk(doc, facts, rnd) -> str | None | bool:
     undecided = False
     for lags in samples:
         alpha = None
-        a0f = np.array([[float(v) for v in r] for r in a0])
-        delayed = tuple((float(t), np.array([[float(v) for v in r] for r in m])) for t, m in zip(lags, mats))
+        system = LinearDelaySystem(a0, mats, [float(t) for t in lags])
         values = []
         for order in (24, 48):
             with warnings.catch_warnings():
                 warnings.simplefilter("error", SpectrumResolutionWarning)
                 try:
-                    roots = rightmost_roots(DelaySystem(a0f, delayed), n_roots=2, order=order).roots
+                    roots = rightmost_roots(system, n_roots=2, order=order).roots
                     values.append(float(roots[0].real))
                 except (SpectrumResolutionWarning, ValueError, np.linalg.LinAlgError):
                     values = []

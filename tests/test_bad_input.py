@@ -212,11 +212,11 @@ def test_a_generator_too_large_is_refused_with_its_estimate(capsys):
 
 def test_many_identical_robots_are_split_off_in_linear_time():
     from teleop_analysis.scenario.graph import paper_graph
-    from teleop_analysis.spectrum.roots import reduce_identical_leaves, rightmost_roots
+    from teleop_analysis.spectrum import reduce_identical, rightmost_roots
 
-    system = reduce_identical_leaves(paper_graph(20_000, 10.0, 0.5))  # quadratic before: minutes
-    assert system.n == 3 and len(system.exact_roots) == 19_999
-    assert rightmost_roots(system, 2).decision().holds is True
+    reduction = reduce_identical(paper_graph(20_000, 10.0, 0.5))  # from the graph's links: no 20 002^2 matrices
+    assert reduction.reduced.n == 3 and sum(reduction.factor_roots().values()) == 19_999
+    assert rightmost_roots(reduction, 2).decision().holds is True
 
 
 def _robots(n: int, level: str = "linear") -> str:

@@ -8,8 +8,8 @@ from fractions import Fraction
 import pytest
 import sympy as sp
 
-from teleop_analysis.certify import characteristic_function, reduce_identical
-from teleop_analysis.certify.reduction import twin_groups
+from teleop_analysis.certify import characteristic_function
+from teleop_analysis.spectrum.reduction import reduce_identical, twin_groups
 from teleop_analysis.scenario import paper_graph
 from teleop_analysis.scenario.system import LinearDelaySystem
 

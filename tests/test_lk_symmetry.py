@@ -5,14 +5,16 @@ import numpy as np
 import pytest
 
 from teleop_analysis.lk import SolverSettings, certify, family, network_system, parameter_values
-from teleop_analysis.lk.symmetry import adapted_basis, solve_lmi_symmetric, symmetry_classes
+from teleop_analysis.lk.symmetry import adapted_basis, solve_lmi_symmetric
+from teleop_analysis.spectrum import interchangeable_classes
 from teleop_analysis.scenario import paper_graph
 
 
 def test_classes_are_the_robots():
     merged = network_system(paper_graph(4)).merged()
-    assert symmetry_classes(merged) == [[2, 3, 4, 5]]  # m, f, then the robots
-    assert symmetry_classes(network_system(paper_graph(4))) == [], "per-signal channels are not permutation-invariant"
+    assert interchangeable_classes(merged) == [[2, 3, 4, 5]]  # m, f, then the robots
+    assert interchangeable_classes(network_system(paper_graph(4))) == [], \
+        "per-signal channels are not permutation-invariant"
 
 
 def test_adapted_basis_is_orthonormal():

@@ -93,10 +93,11 @@ def test_the_spectral_gap_is_the_distance_between_lambert_w_branches():
     spectrum's Chebyshev discretisation. Tolerance 1e-9 relative: both are Newton-refined to round-off."""
     from scipy.special import lambertw
 
-    from teleop_analysis.spectrum import DelaySystem, rightmost_roots
+    from teleop_analysis.scenario.system import LinearDelaySystem
+    from teleop_analysis.spectrum import rightmost_roots
 
     for a, tau in ((1.0, 1.0), (10.0, 0.5), (2.0, 0.3)):
-        spectrum = rightmost_roots(DelaySystem(np.zeros((1, 1)), ((tau, np.array([[-a]])),)), n_roots=4, order=60)
+        spectrum = rightmost_roots(LinearDelaySystem([[0]], ([[-a]],), (tau,)), n_roots=4, order=60)
         expected = (lambertw(-a * tau, 0).real - lambertw(-a * tau, 1).real) / tau
         assert spectrum.gap() == pytest.approx(expected, rel=1e-9), (a, tau)
     with pytest.raises(ValueError, match=r"rtol must lie in \(0, 1\)"):

@@ -4,15 +4,17 @@ models built with python-control, the simulated decay rate, and convergence in t
 from __future__ import annotations
 
 import warnings
+from fractions import Fraction
 
 import numpy as np
 import pytest
 from scipy.special import lambertw
 
 from teleop_analysis.scenario import Edge, Graph, GraphAssumptionError, Node, paper_graph
-from teleop_analysis.spectrum import (DelaySystem, SpectrumResolutionWarning, generator_matrix, newton_refine,
-                                      pade_closed_loop, reduce_identical_leaves, rightmost_roots, spectral_abscissa,
-                                      stability_chart, system_from_adjacency, system_from_graph)
+from teleop_analysis.scenario.system import LinearDelaySystem
+from teleop_analysis.spectrum import (SpectrumResolutionWarning, generator_matrix, newton_refine, pade_closed_loop,
+                                      reduce_identical, rightmost_roots, spectral_abscissa, stability_chart,
+                                      system_from_adjacency, system_from_graph)
 
 PAPER = paper_graph(3, 10.0, 0.5)
 
@@ -20,7 +22,7 @@ PAPER = paper_graph(3, 10.0, 0.5)
 @pytest.mark.parametrize("b,tau", [(-1.0, 1.0), (-0.3, 2.5), (0.7, 0.4)], ids=["b-1", "b-0.3", "b+0.7"])
 def test_scalar_dde_roots_are_lambert_w(b, tau):
     """q' = b q(t - tau): lambda = W_k(b tau) / tau; branch 0 is the rightmost (for b tau >= -1/e it is real)."""
-    spec = rightmost_roots(DelaySystem([[0.0]], ((tau, [[b]]),)), n_roots=3, order=32)
+    spec = rightmost_roots(LinearDelaySystem([[0.0]], ([[b]],), (tau,)), n_roots=3, order=32)
     expected = np.array([lambertw(b * tau, k) / tau for k in (0, -1, 1)])
     for r in expected:
         # 1e-12: Newton-refined roots, limited by float64 round-off in exp(-lambda tau)
@@ -48,17 +50,18 @@ def test_reduction_matches_the_full_discretisation(n):
 
 def test_antisymmetric_modes_have_the_root_minus_k():
     g = paper_graph(5, 7.0, 0.3)
-    red = reduce_identical_leaves(g)
-    assert red.exact_roots == (-7.0,) * 4
-    full = system_from_graph(g)
-    smin = np.linalg.svd(full.characteristic_matrix(-7.0), compute_uv=False)
-    assert np.sum(smin < 1e-12 * full.scale()) == 4, "rank defect of Delta(-K) must be N - 1"
+    assert reduce_identical(g).factor_roots() == {Fraction(-7): 4}
+    a0, mats, taus = system_from_graph(g).to_float()
+    delta = -7.0 * np.eye(len(a0)) - a0 - sum(m * np.exp(7.0 * t) for m, t in zip(mats, taus))
+    smin = np.linalg.svd(delta, compute_uv=False)
+    scale = np.linalg.norm(a0, 2) + sum(np.linalg.norm(m, 2) for m in mats)
+    assert np.sum(smin < 1e-12 * scale) == 4, "rank defect of Delta(-K) must be N - 1"
 
 
 def test_reduction_with_two_groups_of_robots():
     g = paper_graph(4, 10.0, 0.5, robot_delays=[0.5, 0.5, 1.0, 1.0])
-    red = reduce_identical_leaves(g)
-    assert red.n == 4 and len(red.exact_roots) == 2
+    red = reduce_identical(g)
+    assert red.reduced.n == 4 and sum(red.factor_roots().values()) == 2
     np.testing.assert_allclose(rightmost_roots(g, 5).roots, rightmost_roots(g, 5, reduce=False).roots,
                                rtol=1e-12, atol=1e-12)
 
@@ -66,7 +69,7 @@ def test_reduction_with_two_groups_of_robots():
 def test_discretisation_converges_spectrally():
     """Error of the unrefined second root (the first complex pair) against order 60, M = 4, 6, 8, 10: each step of 2
     gains at least a factor 10 (spectral convergence), and M = 16 reaches 1e-12."""
-    system = reduce_identical_leaves(PAPER)
+    system = reduce_identical(PAPER)
     ref = rightmost_roots(system, 4, order=60).roots[1]
     errors = []
     for m in (4, 6, 8, 10, 16):
@@ -77,7 +80,7 @@ def test_discretisation_converges_spectrally():
 
 
 def test_pade_poles_converge_to_the_rightmost_roots():
-    system = reduce_identical_leaves(PAPER)
+    system = reduce_identical(PAPER)
     roots = rightmost_roots(system, 3).roots
     errors = []
     for order in (2, 4, 6, 8):
@@ -97,7 +100,7 @@ def test_decay_rate_of_a_long_simulation_matches_the_abscissa():
 
 
 def test_newton_reports_a_small_residual_and_refines():
-    system = reduce_identical_leaves(PAPER)
+    system = reduce_identical(PAPER)
     rough = np.linalg.eigvals(generator_matrix(system, 6))
     rough = rough[np.argsort(-rough.real)][0]
     root, residual, iterations = newton_refine(system, rough)
@@ -133,8 +136,8 @@ def test_spectrum_needs_neither_a_tree_nor_symmetric_gains():
 # ---- bad input -------------------------------------------------------------------------------------------------
 
 def test_negative_delay_is_refused():
-    with pytest.raises(ValueError, match="delay must be a finite number >= 0"):
-        DelaySystem([[-1.0]], ((-0.5, [[1.0]]),))
+    with pytest.raises(ValueError, match=r"delays\[0\] must be >= 0 s"):
+        LinearDelaySystem([[-1.0]], ([[1.0]],), (-0.5,))
 
 
 def test_disconnected_graph_is_refused():
@@ -165,7 +168,7 @@ def test_adjacency_with_asymmetric_values_is_accepted_and_equals_the_graph():
 
 
 def test_order_too_small_for_the_requested_roots():
-    system = reduce_identical_leaves(PAPER)
+    system = reduce_identical(PAPER)
     with pytest.raises(ValueError, match="order = 2 gives 9 eigenvalues"):
         rightmost_roots(system, n_roots=5, order=2)
     with pytest.raises(ValueError, match="order must be a whole number >= 2"):
@@ -173,7 +176,7 @@ def test_order_too_small_for_the_requested_roots():
 
 
 def test_order_too_small_warns():
-    slow = reduce_identical_leaves(paper_graph(3, 100.0, 10.0))
+    slow = reduce_identical(paper_graph(3, 100.0, 10.0))
     with pytest.warns(SpectrumResolutionWarning, match="increase order"):
         rightmost_roots(slow, n_roots=6, order=4)
 
@@ -187,7 +190,7 @@ def test_default_order_does_not_warn_on_the_paper_network():
 @pytest.mark.parametrize("bad", [0, 13, 2.5], ids=["zero", "high", "float"])
 def test_pade_order_is_checked(bad):
     with pytest.raises(ValueError, match="pade_order"):
-        pade_closed_loop(reduce_identical_leaves(PAPER), bad)
+        pade_closed_loop(reduce_identical(PAPER), bad)
 
 
 @pytest.mark.parametrize("gains,delays,match", [([0.0], [0.5], "gains must be"), ([1.0], [-0.1], "delays must be")],

@@ -23,12 +23,10 @@ from .chi import DeterminantFunction, QuasiPolynomial, as_delay_system, characte
 from .enclosure import EnclosureError, RootEnclosure, enclose_root
 from .exclusion import ExclusionError, LineExclusion, Winding, count_roots, exclude_line
 from .ranges import ChartCell, RangeCell, RangeCertificate, certified_chart, certify_delay_range
-from .reduction import Reduction, reduce_identical
 
 __all__ = [
     "DEFAULT_PREC", "precision",
     "QuasiPolynomial", "DeterminantFunction", "characteristic_function", "as_delay_system",
-    "Reduction", "reduce_identical",
     "RootEnclosure", "EnclosureError", "enclose_root",
     "Winding", "LineExclusion", "ExclusionError", "count_roots", "exclude_line",
     "AbscissaCertificate", "CertificationError", "certify_abscissa", "choose_alpha", "float_roots",

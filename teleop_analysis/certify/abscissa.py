@@ -27,7 +27,7 @@ from .balls import DEFAULT_PREC, decimal_down, decimal_up, exact_text, precision
 from .chi import as_delay_system, characteristic_function
 from .enclosure import EnclosureError, RootEnclosure, enclose_root
 from .exclusion import ExclusionError, Winding, count_roots
-from .reduction import Reduction, reduce_identical
+from ..spectrum.reduction import Reduction, reduce_identical
 
 __all__ = ["CertificationError", "AbscissaCertificate", "certify_abscissa", "float_roots", "choose_alpha"]
 
@@ -140,12 +140,11 @@ def float_roots(system, n_roots: int = 8, order: int | None = None) -> list[comp
     -----
     The characteristic roots of eqs. (25)-(27) of Palafox & Spong, not certified.
     """
-    from ..spectrum import DelaySystem, rightmost_roots
+    from ..spectrum import rightmost_roots
 
-    float_sys = DelaySystem.from_exact(system)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        spec = rightmost_roots(float_sys, n_roots=min(n_roots, float_sys.n * 25), order=order)
+        spec = rightmost_roots(system, n_roots=min(n_roots, system.n * 25), order=order)
     return [complex(r) for r in spec.roots]
 
 

@@ -535,11 +535,11 @@ def as_delay_system(obj: Any) -> LinearDelaySystem:
 
     Parameters
     ----------
-    obj : LinearDelaySystem, Graph, LinearNetworkModel, spectrum.DelaySystem or mapping
-        A `Graph` or `LinearNetworkModel` gives one coordinate of (25)-(27) from the sympy model
-        (`LinearNetworkModel.delay_system`: nothing retyped). A float `DelaySystem` is read through the shortest
-        decimal of each entry (``0.1`` is 1/10). A mapping has the keys of a system file (``A0``, ``A``,
-        ``delays``); one with ``B`` (delayed derivatives) is refused.
+    obj : LinearDelaySystem, Graph, LinearNetworkModel or mapping
+        A `Graph` gives one coordinate of (25)-(27) from the model's stamps on the graph's rationals
+        (`teleop_analysis.spectrum.assembly.exact_system`: nothing retyped), a `LinearNetworkModel` the same from
+        its sympy matrices (`LinearNetworkModel.delay_system`). A mapping has the keys of a system file (``A0``,
+        ``A``, ``delays``); one with ``B`` (delayed derivatives) is refused.
 
     Returns
     -------
@@ -562,10 +562,6 @@ def as_delay_system(obj: Any) -> LinearDelaySystem:
         return _graph_system(obj)
     if isinstance(obj, LinearNetworkModel):
         return obj.delay_system()
-    if hasattr(obj, "a0") and hasattr(obj, "delayed"):  # the floating-point spectrum.DelaySystem
-        return LinearDelaySystem([[float(v) for v in row] for row in obj.a0],
-                                 tuple([[float(v) for v in row] for row in m] for _, m in obj.delayed),
-                                 tuple(float(t) for t, _ in obj.delayed), tuple(obj.names), "a delay system").merged()
     if isinstance(obj, dict):
         return system_from_mapping(obj, "system").merged()
     raise TypeError(f"cannot take a characteristic function of a {type(obj).__name__}: give a LinearDelaySystem, a "
@@ -574,12 +570,11 @@ def as_delay_system(obj: Any) -> LinearDelaySystem:
 
 @lru_cache(maxsize=64)
 def _graph_system(graph) -> LinearDelaySystem:
-    """One coordinate of (25)-(27) on `graph` at its numbers (the substitution is the slow part: once per graph)."""
-    from ..model.linear_network import linear_network_model
+    """One coordinate of (25)-(27) on `graph` at its numbers, exactly (the model's stamps on rationals)."""
+    from ..spectrum.assembly import exact_system
 
     graph.require_constant("a characteristic function (and so a certificate)")
-
-    return linear_network_model(graph).delay_system()
+    return exact_system(graph)
 
 
 @lru_cache(maxsize=64)
@@ -595,7 +590,7 @@ def characteristic_function(obj: Any, method: str = "auto"):
     Parameters
     ----------
     obj : LinearDelaySystem, Graph, LinearNetworkModel or mapping
-        See `as_delay_system`. No identical-robot reduction here (see `teleop_analysis.certify.reduction`).
+        See `as_delay_system`. No identical-robot reduction here (see `teleop_analysis.spectrum.reduction`).
     method : {"auto", "quasi-polynomial", "determinant"}
         ``auto``: the exact expansion up to `QUASI_POLYNOMIAL_MAX_STATES` states, the ball determinant above.
 

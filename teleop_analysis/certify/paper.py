@@ -28,7 +28,7 @@ from .abscissa import AbscissaCertificate, certify_abscissa, float_roots
 from .balls import decimal_near
 from .certificate import abscissa_document, chart_document, range_document
 from .ranges import RangeCertificate, certified_chart, certify_delay_range
-from .reduction import reduce_identical
+from ..spectrum.reduction import reduce_identical
 
 __all__ = ["CERTIFICATE_NAMES", "certificate_path", "paper_network", "free_network", "delay_range",
            "staircase", "fine_staircase", "chart", "chart_edges", "documents", "write_report_certificates", "checked",

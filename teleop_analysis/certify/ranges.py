@@ -34,7 +34,7 @@ from .abscissa import float_roots
 from .balls import DEFAULT_PREC, acb_of, arb_of, decimal_down, decimal_up, exact_text, precision
 from .chi import as_delay_system, characteristic_function
 from .exclusion import ExclusionError, LineExclusion, Winding, count_roots, exclude_line, search_radius
-from .reduction import Reduction, reduce_identical
+from ..spectrum.reduction import Reduction, reduce_identical
 
 __all__ = ["MAX_SPLITS", "RangeCell", "RangeCertificate", "certify_delay_range", "ChartCell", "certified_chart",
            "unit_delay_family"]

@@ -145,7 +145,8 @@ def windows_documents(result: StabilityWindows) -> dict:
     For the teleoperator (21)-(27) or the network (25)-(27) of Palafox & Spong with every delay scaled together, and
     any system file. The delay enclosures are written 20 digits wide, outward, so the re-checker's own balls fit.
     """
-    from ..certify import range_document, reduce_identical
+    from ..certify import range_document
+    from ..spectrum.reduction import reduce_identical
 
     if result.undecided:
         raise ValueError("the windows are undecided (" + "; ".join(result.undecided) + "): no certificate is written")

@@ -3,7 +3,7 @@
 The family is ``x' = A0 x + sum_k A_k x(t - tau r_k)`` with ``r_k = T_k / T_max`` (the largest delay is ``tau``),
 ``tau`` in ``[0, tau_max]``. The delays must be commensurate with small integers: ``r_k = m_k / L``. With ``z =
 exp(-s tau / L)`` the characteristic function is a polynomial ``chi(s, z) = det(sI - A0 - sum_k A_k z^{m_k})``
-(exact, sympy; identical robots split off first by `teleop_analysis.certify.reduce_identical`, whose factors do not
+(exact, sympy; identical robots split off first by `teleop_analysis.spectrum.reduce_identical`, whose factors do not
 depend on the delays). The argument, each step exact or in Arb:
 
 1. **every crossing frequency**: a root ``s = j w`` (``w > 0``; conjugates pair) at some ``tau`` makes
@@ -229,7 +229,8 @@ def stability_windows(system: LinearDelaySystem, tau_max, prec: int = 128, range
     For the linear network (25)-(27) of Palafox & Spong (stable for every delay, Prop. 4.3), the teleoperator with
     the master (21)-(24), and any system file.
     """
-    from ..certify import precision, reduce_identical
+    from ..certify import precision
+    from ..spectrum.reduction import reduce_identical
     from ..scenario.system import exact_rational
 
     tau_max = exact_rational(tau_max, "--max-delay")

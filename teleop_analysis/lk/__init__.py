@@ -33,7 +33,7 @@ _MODULES = {
     "search": ("STATUSES", "LKResult", "SoundnessError", "certify", "max_delay", "max_decay_rate"),
     "solve": ("DEFAULT_SETTINGS", "SolverSettings", "SolverOutcome", "ExactCheck", "check_values", "exact_check",
               "solve_lmi"),
-    "symmetry": ("solve_lmi_symmetric", "symmetry_classes"),
+    "symmetry": ("solve_lmi_symmetric",),
     "systems": ("channel_labels", "delayed_self_terms", "network_system", "paper_functional"),
 }
 """Each name of the package and the module it comes from, imported when first asked for (``teleop_analysis.lk.X``

@@ -26,32 +26,9 @@ import scipy.linalg
 from scipy.optimize import brentq
 
 from ..scenario.system import LinearDelaySystem
-from ..spectrum import DelaySystem, SpectrumResolutionWarning, rightmost_roots
+from ..spectrum import SpectrumResolutionWarning, rightmost_roots
 
-__all__ = ["zero_delay_instability", "delay_margin", "spectral_abscissa_at", "to_delay_system"]
-
-
-def to_delay_system(system: LinearDelaySystem, largest_delay: float | None = None) -> DelaySystem:
-    """The floating-point `DelaySystem` of `system`, its delays scaled so the largest is `largest_delay`.
-
-    Parameters
-    ----------
-    system : LinearDelaySystem
-        Exact data (rounded to nearest double here).
-    largest_delay : float, optional
-        New largest delay (s); the ratios between delays are kept. Default: the system's own delays.
-
-    Returns
-    -------
-    DelaySystem
-
-    Notes
-    -----
-    For one coordinate of (25)-(27), or any system file.
-    """
-    top = float(max(system.delays, default=0))
-    scale = 1.0 if largest_delay is None or top == 0 else largest_delay / top
-    return DelaySystem.from_exact(system, scale)
+__all__ = ["zero_delay_instability", "delay_margin", "spectral_abscissa_at"]
 
 
 def zero_delay_instability(system: LinearDelaySystem) -> str | None:
@@ -91,7 +68,7 @@ def spectral_abscissa_at(system: LinearDelaySystem, largest_delay: float | None 
     system : LinearDelaySystem
         Any.
     largest_delay : float, optional
-        As in `to_delay_system`.
+        New largest delay (s); the ratios between delays are kept. Default: the system's own delays.
 
     Returns
     -------
@@ -105,11 +82,14 @@ def spectral_abscissa_at(system: LinearDelaySystem, largest_delay: float | None 
     -----
     The characteristic roots of one coordinate of (25)-(27), or of any system file.
     """
-    ds = to_delay_system(system, largest_delay)
-    order = int(min(400, 24 + math.ceil(4 * ds.max_delay * ds.scale())))
+    a0, mats, delays = system.merged().to_float()
+    top = max(delays, default=0.0)
+    scale = 1.0 if largest_delay is None or top == 0 else largest_delay / top
+    norms = float(np.linalg.norm(a0, 2) + sum(np.linalg.norm(m, 2) for m in mats))
+    order = int(min(400, 24 + math.ceil(4 * top * scale * norms)))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SpectrumResolutionWarning)
-        return rightmost_roots(ds, n_roots=2, order=order).abscissa
+        return rightmost_roots(system, n_roots=2, order=order, delay_scale=scale).abscissa
 
 
 @lru_cache(maxsize=128)

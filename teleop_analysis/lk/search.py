@@ -25,7 +25,8 @@ from .families import Functional, family
 from .lmi import parameter_values
 from .margin import delay_margin, spectral_abscissa_at, zero_delay_instability
 from .solve import DEFAULT_SETTINGS, SolverSettings, exact_check, solve_lmi
-from .symmetry import solve_lmi_symmetric, symmetry_classes
+from ..spectrum.reduction import interchangeable_classes
+from .symmetry import solve_lmi_symmetric
 
 __all__ = ["LKResult", "STATUSES", "certify", "max_delay", "max_decay_rate", "rational_delay", "SoundnessError",
            "check_size"]
@@ -459,7 +460,7 @@ def _solve(lmi, params, prepared: LinearDelaySystem, settings: SolverSettings):
 
 @lru_cache(maxsize=256)
 def _classes(system: LinearDelaySystem) -> tuple:
-    return tuple(tuple(c) for c in symmetry_classes(system))
+    return tuple(tuple(c) for c in interchangeable_classes(system))
 
 
 def _scaled(system: LinearDelaySystem, largest: Fraction) -> LinearDelaySystem:

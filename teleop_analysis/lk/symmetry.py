@@ -23,48 +23,10 @@ from typing import Mapping
 
 import numpy as np
 
-from ..scenario.system import LinearDelaySystem
 from .lmi import LMI
 from .solve import DEFAULT_SETTINGS, SolverOutcome, SolverSettings
 
-__all__ = ["symmetry_classes", "adapted_basis", "solve_lmi_symmetric"]
-
-
-def symmetry_classes(system: LinearDelaySystem) -> list[list[int]]:
-    """Classes of at least two states any two of which can be swapped without changing the system.
-
-    Parameters
-    ----------
-    system : LinearDelaySystem
-        ``x' = A0 x + sum_k A_k x(t - h_k)``.
-
-    Returns
-    -------
-    list of list of int
-        Each class sorted; states in no class are left out. Every transposition inside a class is checked
-        exactly (rational entries) on ``A0`` and every ``A_k``.
-
-    Notes
-    -----
-    For one coordinate of eqs. (25)-(27) the classes are the robots with equal gains and delays to one hub.
-    """
-    mats = (system.a0,) + tuple(system.matrices)
-    n = system.n
-
-    def swaps(i, j):
-        perm = list(range(n))
-        perm[i], perm[j] = j, i
-        return all(m[perm[a]][perm[b]] == m[a][b] for m in mats for a in range(n) for b in range(n))
-
-    classes, assigned = [], set()
-    for i in range(n):
-        if i in assigned:
-            continue
-        members = [i] + [j for j in range(i + 1, n) if j not in assigned and swaps(i, j)]
-        if len(members) > 1 and all(swaps(a, b) for ai, a in enumerate(members) for b in members[ai + 1:]):
-            classes.append(members)
-            assigned.update(members)
-    return classes
+__all__ = ["adapted_basis", "solve_lmi_symmetric"]
 
 
 def adapted_basis(n: int, classes: list[list[int]]) -> tuple[np.ndarray, int, list[tuple[int, int]]]:
@@ -75,7 +37,7 @@ def adapted_basis(n: int, classes: list[list[int]]) -> tuple[np.ndarray, int, li
     n : int
         States.
     classes : list of list of int
-        From `symmetry_classes`.
+        From `teleop_analysis.spectrum.interchangeable_classes`.
 
     Returns
     -------
@@ -131,7 +93,7 @@ def solve_lmi_symmetric(lmi: LMI, params: Mapping, n: int, classes,
     n : int
         States of the system.
     classes : list of list of int
-        From `symmetry_classes` (non-empty).
+        From `teleop_analysis.spectrum.interchangeable_classes` (non-empty).
     settings : SolverSettings
         Tolerances, margin, factorisation.
 

@@ -21,7 +21,7 @@ import sympy as sp
 from ..scenario.graph import Graph
 from ..scenario.system import LinearDelaySystem, exact_rational
 
-__all__ = ["LinearNetworkModel", "linear_network_model", "link_term", "anchor_term", "stamps"]
+__all__ = ["LinearNetworkModel", "linear_network_model", "link_term", "anchor_term", "stamps", "coordinate_system_name"]
 
 
 def link_term(gain, received, own):
@@ -184,8 +184,28 @@ class LinearNetworkModel:
                          for row in m.tolist())
         system = LinearDelaySystem(exact(a0), tuple(exact(m) for _, m in delayed),
                                    tuple(values[tau] for tau, _ in delayed), tuple(self.graph.names),
-                                   f"(25)-(27), one coordinate, nodes {', '.join(self.graph.names)}")
+                                   coordinate_system_name(self.graph.names))
         return system.merged()
+
+
+def coordinate_system_name(names) -> str:
+    """The name of one coordinate of (25)-(27) on nodes `names`, as a `LinearDelaySystem` carries it.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The nodes in graph order.
+
+    Returns
+    -------
+    str
+
+    Notes
+    -----
+    Names the systems of eqs. (25)-(27) of Palafox & Spong built from a graph (here and in
+    `teleop_analysis.spectrum.assembly.exact_system`).
+    """
+    return f"(25)-(27), one coordinate, nodes {', '.join(names)}"
 
 
 @lru_cache(maxsize=64)

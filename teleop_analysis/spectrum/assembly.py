@@ -8,20 +8,31 @@ numpy operations:
 
 - `linear_matrices`: ``q' = A0 q + sum_T A_T q(t - T)`` of a graph;
 - `adjacency_matrices`: the same from gain and delay matrices (``gains[k, j] = K_kj``);
-- `node_rates`: ``-A0[k, k]``, each node's own rate (the stiffness of explicit steps).
+- `node_rates`: ``-A0[k, k]``, each node's own rate (the stiffness of explicit steps);
+- `exact_system` / `exact_matrices`: the same stamps evaluated on exact rationals, for certificates and the exact
+  reduction of identical robots (`teleop_analysis.spectrum.reduction`): a `LinearDelaySystem` equal to the sympy
+  model's `LinearNetworkModel.delay_system` (a test compares them), without its symbolic substitution.
 """
 
 from __future__ import annotations
 
+from fractions import Fraction
 from functools import lru_cache
 
 import numpy as np
 
 from ..codegen import numpy_function
-from ..model.linear_network import stamps
+from ..model.linear_network import coordinate_system_name, stamps
 from ..scenario.graph import Graph
+from ..scenario.system import LinearDelaySystem, exact_rational
 
-__all__ = ["linear_matrices", "adjacency_matrices", "node_rates", "assemble", "stamp_functions"]
+__all__ = ["linear_matrices", "adjacency_matrices", "node_rates", "assemble", "stamp_functions", "graph_links",
+           "exact_matrices", "exact_system", "MAX_EXACT_STATES"]
+
+MAX_EXACT_STATES = 2000
+"""Largest network assembled as exact dense matrices (``n^2`` rationals per distinct delay: 4 million at the limit,
+a few seconds); a larger one is refused with that reason (the floating-point spectrum and its reduction work on
+the graph)."""
 
 
 @lru_cache(maxsize=1)
@@ -82,6 +93,121 @@ def assemble(n: int, to: np.ndarray, frm: np.ndarray, gains: np.ndarray, delays:
     return a0, out
 
 
+def graph_links(graph: Graph) -> tuple[list[int], list[int], list[float], list[float], list[float]]:
+    """Every link of `graph` as ``(to, from, gain, delay)`` columns, and the anchors, in the graph's order.
+
+    Parameters
+    ----------
+    graph : Graph
+        Constant delays only.
+
+    Returns
+    -------
+    to, frm : list of int
+        Receiving and sending node of each link (one per direction of every edge).
+    gains, delays : list of float
+        ``K_kj`` (1/s) and ``T_kj`` (s).
+    anchors : list of float
+        ``K^o_k`` per node (1/s, 0 where none).
+
+    Raises
+    ------
+    ValueError
+        If a delay varies in time.
+
+    Notes
+    -----
+    The links of eqs. (25)-(27) of Palafox & Spong: node ``to`` reads ``K (q_from(t - T) - q_to)``.
+    """
+    graph.require_constant("a matrix form q' = A0 q + sum A_T q(t - T)")
+    to, frm, gains, delays = [], [], [], []
+    for k in graph.names:
+        kk = graph.index(k)
+        for j, gain, delay in graph.neighbours(k):
+            to.append(kk)
+            frm.append(graph.index(j))
+            gains.append(gain)
+            delays.append(delay)
+    return to, frm, gains, delays, [graph.anchors.get(k, 0.0) for k in graph.names]
+
+
+def exact_matrices(n: int, links, anchors) -> tuple[list, dict]:
+    """The stamps of `links` scattered over `n` nodes in exact rationals: ``(A0, {T: A_T})`` as lists of rows.
+
+    Parameters
+    ----------
+    n : int
+        Nodes.
+    links : iterable of (int, int or None, Fraction, Fraction)
+        ``(to, from, gain, delay)``; a zero delay goes into ``A0``. ``from = None`` adds the link's own rate to
+        ``A0[to, to]`` and nothing else (a sender whose state is not kept, as in a reduction).
+    anchors : sequence of Fraction
+        Each node's anchor (1/s).
+
+    Returns
+    -------
+    A0 : list of list of Fraction
+    by_delay : dict of Fraction to list of list of Fraction
+        One matrix per distinct positive delay.
+
+    Notes
+    -----
+    The stamps of eqs. (25)-(27) of Palafox & Spong (`stamp_functions`: polynomials in the gain, so they map
+    rationals to rationals exactly).
+    """
+    own, received, anchor_own = stamp_functions()
+    zero = Fraction(0)
+    a0 = [[zero] * n for _ in range(n)]
+    for k in range(n):
+        a0[k][k] += Fraction(anchor_own(anchors[k]))
+    by_delay: dict[Fraction, list] = {}
+    for to, frm, gain, delay in links:
+        a0[to][to] += Fraction(own(gain))
+        if frm is None:
+            continue
+        target = a0 if delay == 0 else by_delay.setdefault(delay, [[zero] * n for _ in range(n)])
+        target[to][frm] += Fraction(received(gain))
+    return a0, by_delay
+
+
+def exact_system(graph: Graph) -> LinearDelaySystem:
+    """One coordinate of (25)-(27) on `graph`, exactly: the model's stamps on the rationals the graph writes.
+
+    Parameters
+    ----------
+    graph : Graph
+        Constant delays, at most `MAX_EXACT_STATES` nodes. A float gain is the rational it writes (``0.1`` is
+        1/10, `teleop_analysis.scenario.system.exact_rational`).
+
+    Returns
+    -------
+    LinearDelaySystem
+        Merged (zero delays in ``A0``, one matrix per distinct delay, sorted), states named as the nodes: equal to
+        `teleop_analysis.model.linear_network.LinearNetworkModel.delay_system` of the same graph.
+
+    Raises
+    ------
+    ValueError
+        If a delay varies in time, or the graph has more than `MAX_EXACT_STATES` nodes.
+
+    Notes
+    -----
+    Eqs. (25)-(27) of Palafox & Spong.
+    """
+    n = len(graph.nodes)
+    if n > MAX_EXACT_STATES:
+        raise ValueError(f"an exact system of {n:,} nodes would hold {n * n:,} rationals per delay, beyond the limit "
+                         f"of {MAX_EXACT_STATES:,} nodes: split identical robots off on the graph "
+                         "(teleop_analysis.spectrum.reduce_identical), or use the floating-point spectrum")
+    to, frm, gains, delays, anchors = graph_links(graph)
+    links = [(t, f, exact_rational(g, "gain"), exact_rational(d, "delay"))
+             for t, f, g, d in zip(to, frm, gains, delays)]
+    a0, by_delay = exact_matrices(n, links, [exact_rational(a, "anchor") for a in anchors])
+    keys = sorted(by_delay)
+    return LinearDelaySystem(tuple(map(tuple, a0)), tuple(tuple(map(tuple, by_delay[t])) for t in keys), tuple(keys),
+                             tuple(graph.names), coordinate_system_name(graph.names))
+
+
 def linear_matrices(graph: Graph) -> tuple[np.ndarray, list[tuple[float, np.ndarray]]]:
     """``A0`` and ``[(T, A_T)]`` of one coordinate of (25)-(27) on `graph`, from the model's stamps.
 
@@ -106,19 +232,9 @@ def linear_matrices(graph: Graph) -> tuple[np.ndarray, list[tuple[float, np.ndar
     -----
     Eqs. (25)-(27) of Palafox & Spong: ``q_k' = sum_j K_kj (q_j(t - T_kj) - q_k) - K^o_k q_k``.
     """
-    graph.require_constant("a matrix form q' = A0 q + sum A_T q(t - T)")
-    names = graph.names
-    to, frm, gains, delays = [], [], [], []
-    for k in names:
-        kk = graph.index(k)
-        for j, gain, delay in graph.neighbours(k):
-            to.append(kk)
-            frm.append(graph.index(j))
-            gains.append(gain)
-            delays.append(delay)
-    anchors = np.array([graph.anchors.get(k, 0.0) for k in names], dtype=float)
-    return assemble(len(names), np.array(to, dtype=int), np.array(frm, dtype=int), np.array(gains, dtype=float),
-                     np.array(delays, dtype=float), anchors)
+    to, frm, gains, delays, anchors = graph_links(graph)
+    return assemble(len(graph.nodes), np.array(to, dtype=int), np.array(frm, dtype=int),
+                    np.array(gains, dtype=float), np.array(delays, dtype=float), np.array(anchors, dtype=float))
 
 
 def adjacency_matrices(gains, delays, anchors) -> tuple[np.ndarray, list[tuple[float, np.ndarray]]]:

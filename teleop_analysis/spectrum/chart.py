@@ -9,7 +9,7 @@ import numpy as np
 from ..cache import cached_array, fingerprint
 from ..scenario.graph import Graph, paper_graph
 from .assembly import linear_matrices
-from .roots import DelaySystem, reduce_identical_leaves, rightmost_roots
+from .roots import _float_view, _FloatSystem, rightmost_roots
 
 __all__ = ["stability_chart", "rate_ceiling"]
 
@@ -64,7 +64,7 @@ def stability_chart(gains, delays, n_robots: int = 3, order: int = 12, time_scal
 
 def _chart(gains: np.ndarray, delays: np.ndarray, order: int, time_scaling: bool, graph: Graph) -> np.ndarray:
     """`stability_chart` on checked inputs."""
-    template = reduce_identical_leaves(graph)
+    template = _float_view(graph)
     out = np.empty((gains.size, delays.size))
     if not time_scaling:
         for i, gain in enumerate(gains):
@@ -85,9 +85,9 @@ def _chart(gains: np.ndarray, delays: np.ndarray, order: int, time_scaling: bool
     return gains[:, None] * values[inverse.reshape(products.shape)]
 
 
-def _scaled_abscissa(template: DelaySystem, gain: float, tau: float, order: int) -> float:
+def _scaled_abscissa(template: _FloatSystem, gain: float, tau: float, order: int) -> float:
     """The abscissa of `template` with every gain multiplied by `gain` and every delay by `tau`."""
-    sys_kt = DelaySystem(gain * template.a0, tuple((tau * t_i, gain * m) for t_i, m in template.delayed),
+    sys_kt = _FloatSystem(gain * template.a0, tuple((tau * t_i, gain * m) for t_i, m in template.delayed),
                          template.names, tuple(gain * r for r in template.exact_roots))
     return rightmost_roots(sys_kt, n_roots=1, order=order).abscissa
 

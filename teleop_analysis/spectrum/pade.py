@@ -4,18 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from .roots import DelaySystem
+from .roots import _float_view
 
 __all__ = ["pade_closed_loop"]
 
 
-def pade_closed_loop(system: DelaySystem, pade_order: int):
+def pade_closed_loop(system, pade_order: int):
     """The LTI model with every delay replaced by its Padé approximant, built with python-control.
 
     Parameters
     ----------
-    system : DelaySystem
-        The DDE.
+    system : LinearDelaySystem, Reduction or Graph
+        The DDE (a reduction's split-off roots are not poles of this model: they are known exactly).
     pade_order : int
         Degree of each Padé approximant (1 to 12; higher orders are ill-conditioned in python-control).
 
@@ -38,6 +38,7 @@ def pade_closed_loop(system: DelaySystem, pade_order: int):
 
     if not isinstance(pade_order, (int, np.integer)) or not 1 <= pade_order <= 12:
         raise ValueError(f"pade_order must be a whole number in 1..12, got {pade_order!r}")
+    system = _float_view(system)
     n = system.n
     b = np.hstack([m for _, m in system.delayed]) if system.delayed else np.zeros((n, 0))
     plant = control.ss(system.a0, b, np.eye(n), np.zeros((n, b.shape[1])))

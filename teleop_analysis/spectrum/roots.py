@@ -25,15 +25,15 @@ import numpy as np
 
 from ..scenario.errors import GraphAssumptionError
 from ..scenario.graph import Graph
-from .assembly import adjacency_matrices, assemble, linear_matrices, stamp_functions
+from ..scenario.system import LinearDelaySystem, exact_rational
+from .assembly import MAX_EXACT_STATES, exact_matrices, exact_system, linear_matrices
+from .reduction import Reduction, leaf_groups, reduce_identical
 
 __all__ = [
-    "DelaySystem",
     "Spectrum",
     "SpectrumResolutionWarning",
     "system_from_graph",
     "system_from_adjacency",
-    "reduce_identical_leaves",
     "generator_matrix",
     "newton_refine",
     "rightmost_roots",
@@ -50,8 +50,11 @@ class SpectrumResolutionWarning(UserWarning):
 
 
 @dataclass(frozen=True)
-class DelaySystem:
-    """The linear DDE ``q' = A0 q + sum_i A_i q(t - tau_i)`` of one coordinate.
+class _FloatSystem:
+    """The floating-point form of ``q' = A0 q + sum_i A_i q(t - tau_i)`` the numerics work on (`_float_view`).
+
+    The system itself is a `LinearDelaySystem` (exact data); this is its view in float64, with the roots a
+    reduction split off.
 
     Parameters
     ----------
@@ -62,7 +65,7 @@ class DelaySystem:
     names : tuple of str
         A label per state (node names).
     exact_roots : tuple of complex
-        Roots known in closed form that were split off before discretising (`reduce_identical_leaves`).
+        Roots known in closed form that were split off before discretising (`reduce_identical`).
 
     Raises
     ------
@@ -105,7 +108,7 @@ class DelaySystem:
                                                                            for m in merged.values())))
 
     @classmethod
-    def from_exact(cls, system, delay_scale: float = 1.0) -> "DelaySystem":
+    def from_exact(cls, system, delay_scale: float = 1.0, exact_roots: tuple = ()) -> "_FloatSystem":
         """The float view of an exact `teleop_analysis.scenario.system.LinearDelaySystem` (the one converter).
 
         Parameters
@@ -114,10 +117,12 @@ class DelaySystem:
             Exact data (rounded to nearest float64 here).
         delay_scale : float
             Every delay multiplied by this (default 1).
+        exact_roots : tuple of float
+            Roots split off before (a reduction's).
 
         Returns
         -------
-        DelaySystem
+        _FloatSystem
             States named as the system's.
 
         Notes
@@ -125,7 +130,7 @@ class DelaySystem:
         For one coordinate of eqs. (25)-(27) of Palafox & Spong or any system file.
         """
         a0, mats, delays = system.to_float()
-        return cls(a0, tuple((t * delay_scale, m) for t, m in zip(delays, mats)), tuple(system.names))
+        return cls(a0, tuple((t * delay_scale, m) for t, m in zip(delays, mats)), tuple(system.names), exact_roots)
 
     @property
     def n(self) -> int:
@@ -244,21 +249,22 @@ class Spectrum:
                                        "decide it")
 
 
-def system_from_graph(graph: Graph, require_connected: bool = True) -> DelaySystem:
-    """One coordinate of (25)-(27) on `graph`, as a `DelaySystem`.
+def system_from_graph(graph: Graph, require_connected: bool = True) -> LinearDelaySystem:
+    """One coordinate of (25)-(27) on `graph`, as an exact `LinearDelaySystem`.
 
     Parameters
     ----------
     graph : Graph
         The communication graph (cycles and asymmetric gains are allowed: the spectrum needs neither
-        assumption 4.1 nor balance).
+        assumption 4.1 nor balance); constant delays, at most `teleop_analysis.spectrum.assembly.MAX_EXACT_STATES`
+        nodes (`rightmost_roots` takes a larger graph itself).
     require_connected : bool
         Refuse a disconnected graph or a node without edges (default); pass False to study what breaking
         assumption 4.2 does.
 
     Returns
     -------
-    DelaySystem
+    LinearDelaySystem
 
     Raises
     ------
@@ -267,16 +273,15 @@ def system_from_graph(graph: Graph, require_connected: bool = True) -> DelaySyst
 
     Notes
     -----
-    Implements eqs. (25)-(27) of Palafox & Spong via `teleop_analysis.spectrum.assembly.linear_matrices` (the model's
+    Implements eqs. (25)-(27) of Palafox & Spong via `teleop_analysis.spectrum.assembly.exact_system` (the model's
     stamps).
     """
     if require_connected:
         _check_connected(graph)
-    a0, delayed = linear_matrices(graph)
-    return DelaySystem(a0, tuple(delayed), tuple(graph.names))
+    return exact_system(graph)
 
 
-def system_from_adjacency(gains, delays, anchors=None, names=None) -> DelaySystem:
+def system_from_adjacency(gains, delays, anchors=None, names=None) -> LinearDelaySystem:
     """A network given by matrices: ``gains[k, j] = K_kj``, ``delays[k, j] = T_kj`` (node k receives j).
 
     Parameters
@@ -293,12 +298,14 @@ def system_from_adjacency(gains, delays, anchors=None, names=None) -> DelaySyste
 
     Returns
     -------
-    DelaySystem
+    LinearDelaySystem
+        Exact: each number the rational it writes (``0.1`` is 1/10).
 
     Raises
     ------
     ValueError
-        On a directed structure (a one-way link), a negative gain, delay or anchor, or a self-loop.
+        On a directed structure (a one-way link), a negative gain, delay or anchor, a self-loop, or more than
+        `teleop_analysis.spectrum.assembly.MAX_EXACT_STATES` nodes.
 
     Notes
     -----
@@ -309,6 +316,8 @@ def system_from_adjacency(gains, delays, anchors=None, names=None) -> DelaySyste
     n = k.shape[0]
     if k.shape != (n, n) or t.shape != (n, n):
         raise ValueError(f"gains and delays must be square and of the same shape, got {k.shape} and {t.shape}")
+    if n > MAX_EXACT_STATES:
+        raise ValueError(f"gains: {n:,} nodes, beyond the limit of {MAX_EXACT_STATES:,} for an exact system")
     if np.any(k < 0) or not np.all(np.isfinite(k)):
         raise ValueError("gains must be finite and >= 0 (0 means no link)")
     if np.any(np.diag(k) != 0):
@@ -321,75 +330,44 @@ def system_from_adjacency(gains, delays, anchors=None, names=None) -> DelaySyste
     if np.any(t[k > 0] < 0) or not np.all(np.isfinite(t[k > 0])):
         raise ValueError("delays must be finite and >= 0 s on every link")
     anc = np.zeros(n) if anchors is None else np.array(anchors, dtype=float)
-    if anc.shape != (n,) or np.any(anc < 0):
-        raise ValueError(f"anchors must be {n} numbers >= 0")
-    a0, by_delay = adjacency_matrices(k, t, anc)
-    return DelaySystem(a0, tuple(by_delay), tuple(names) if names is not None else ())
+    if anc.shape != (n,) or np.any(anc < 0) or not np.all(np.isfinite(anc)):
+        raise ValueError(f"anchors must be {n} finite numbers >= 0")
+    to, frm = np.nonzero(k > 0)
+    links = [(int(a), int(b), exact_rational(float(k[a, b]), "gains"), exact_rational(float(t[a, b]), "delays"))
+             for a, b in zip(to, frm)]
+    a0, by_delay = exact_matrices(n, links, [exact_rational(float(v), "anchors") for v in anc])
+    keys = sorted(by_delay)
+    return LinearDelaySystem(tuple(map(tuple, a0)), tuple(tuple(map(tuple, by_delay[d])) for d in keys), tuple(keys),
+                             tuple(names) if names is not None else (), "a network given by its adjacency")
 
 
-def reduce_identical_leaves(graph: Graph) -> DelaySystem:
-    """Split identical robots into exact difference modes and one mean node per group.
-
-    Parameters
-    ----------
-    graph : Graph
-        A connected graph. Leaves (one edge) on the same hub with equal gains, delays and anchor form a group.
-
-    Returns
-    -------
-    DelaySystem
-        The reduced system (a group's mean node enters its hub with weight ``n_g K``) with the
-        ``n_g - 1`` exact roots ``-(K_leaf,hub + K^o_leaf)`` per group in ``exact_roots``.
-
-    Notes
-    -----
-    For the paper's graph (eqs. (25)-(27) of Palafox & Spong) this is the 3-node system master, formation,
-    robot mean, for any N. Differences of two robots obey ``e' = -K e`` exactly (the formation only sees the
-    sum of the robots' outputs).
-    """
-    _check_connected(graph)
-    groups: dict[tuple, list[str]] = {}
-    into = {k: {j: (gain, tau) for j, gain, tau in graph.neighbours(k)} for k in graph.names}  # once: O(edges)
-    for name in graph.names:
-        nb = into[name]
-        if len(nb) != 1 or len(graph.nodes) <= 2:
-            continue
-        hub, (k_lh, t_lh) = next(iter(nb.items()))
-        k_hl, t_hl = into[hub][name]
-        key = (hub, k_lh, t_lh, k_hl, t_hl, graph.anchors.get(name, 0.0))
-        groups.setdefault(key, []).append(name)
-    groups = {key: members for key, members in groups.items() if len(members) > 1}
-    if not groups:
-        return system_from_graph(graph)
-    grouped = {k for members in groups.values() for k in members}
-    keep = [k for k in graph.names if k not in grouped]
-    labels = keep + [f"mean({members[0]}..{members[-1]})" for members in groups.values()]
-    idx = {name: i for i, name in enumerate(labels)}
-    # the reduced network as links (to, from, gain, delay), assembled from the model's stamps like any graph: a kept
-    # node keeps its links to kept nodes, a group's mean reads its hub, and the hub reads the mean with n_g K (the
-    # formation sees only the sum of the robots)
-    links = [(idx[name], idx[j], gain, tau) for name in keep for j, gain, tau in graph.neighbours(name) if j in idx]
-    anchors = np.array([graph.anchors.get(k, 0.0) for k in keep] + [key[5] for key in groups], dtype=float)
-    exact = []
-    own, _, anchor_own = stamp_functions()
-    for g, ((hub, k_lh, t_lh, k_hl, t_hl, anchor), members) in enumerate(groups.items()):
-        mean = len(keep) + g
-        links += [(mean, idx[hub], k_lh, t_lh), (idx[hub], mean, len(members) * k_hl, t_hl)]
-        # a difference of two of the group's robots: its own rate alone (the hub's signal cancels)
-        exact += [float(own(k_lh)) + float(anchor_own(anchor))] * (len(members) - 1)
-    to, frm, gains, delays = (np.array(c) for c in zip(*links))
-    a0, by_delay = assemble(len(labels), to.astype(int), frm.astype(int), gains.astype(float), delays.astype(float),
-                            anchors)
-    return DelaySystem(a0, tuple(by_delay), tuple(labels), tuple(exact))
+def _float_view(system, delay_scale: float = 1.0, reduce: bool = True) -> _FloatSystem:
+    """The floating-point form the numerics work on, of a system, a reduction or a graph (see `rightmost_roots`)."""
+    if isinstance(system, _FloatSystem):
+        return system
+    if isinstance(system, Reduction):
+        roots = tuple(float(r) for r, m in system.factor_roots().items() for _ in range(m))
+        return _FloatSystem.from_exact(system.reduced, delay_scale, roots)
+    if isinstance(system, LinearDelaySystem):
+        return _FloatSystem.from_exact(system, delay_scale)
+    if isinstance(system, Graph):
+        if reduce:
+            _check_connected(system)
+            if leaf_groups(system):
+                return _float_view(reduce_identical(system), delay_scale)
+        a0, delayed = linear_matrices(system)
+        return _FloatSystem(a0, tuple((t * delay_scale, m) for t, m in delayed), tuple(system.names))
+    raise TypeError(f"expected a LinearDelaySystem, a Reduction or a Graph, got {type(system).__name__}")
 
 
-def generator_matrix(system: DelaySystem, order: int) -> np.ndarray:
+def generator_matrix(system, order: int) -> np.ndarray:
     """Chebyshev collocation of the DDE's infinitesimal generator on ``[-tau_max, 0]``.
 
     Parameters
     ----------
-    system : DelaySystem
-        The DDE.
+    system : LinearDelaySystem, Reduction or Graph
+        The DDE: a system, a reduction of one (its reduced system, the split-off roots added), or a graph of
+        (25)-(27) (its identical leaves split off exactly first, `teleop_analysis.spectrum.reduce_identical`).
     order : int
         M >= 2: the polynomial degree (``M + 1`` extremal Chebyshev nodes, 0 and ``-tau_max`` included).
 
@@ -410,6 +388,7 @@ def generator_matrix(system: DelaySystem, order: int) -> np.ndarray:
     """
     if not isinstance(order, (int, np.integer)) or order < 2:
         raise ValueError(f"order must be a whole number >= 2, got {order!r}")
+    system = _float_view(system)
     n, tau = system.n, system.max_delay
     if tau == 0:
         return system.undelayed()
@@ -423,14 +402,14 @@ def generator_matrix(system: DelaySystem, order: int) -> np.ndarray:
     return big
 
 
-def newton_refine(system: DelaySystem, lam0: complex, tol: float = 1e-14, maxiter: int = 50
-                  ) -> tuple[complex, float, int]:
+def newton_refine(system, lam0: complex, tol: float = 1e-14, maxiter: int = 50) -> tuple[complex, float, int]:
     """Refine a root of ``det Delta(lambda) = 0`` by Newton's method on ``log det``.
 
     Parameters
     ----------
-    system : DelaySystem
-        The DDE.
+    system : LinearDelaySystem, Reduction or Graph
+        The DDE: a system, a reduction of one (its reduced system, the split-off roots added), or a graph of
+        (25)-(27) (its identical leaves split off exactly first, `teleop_analysis.spectrum.reduce_identical`).
     lam0 : complex
         Starting point (1/s), e.g. a discretised eigenvalue.
     tol : float
@@ -450,6 +429,7 @@ def newton_refine(system: DelaySystem, lam0: complex, tol: float = 1e-14, maxite
     The step is ``1 / trace(Delta^{-1} Delta')`` with ``Delta' = I + sum_i tau_i A_i exp(-lambda tau_i)``:
     Newton on the characteristic equation of eqs. (25)-(27) of Palafox & Spong.
     """
+    system = _float_view(system)
     lam = complex(lam0)
     eye = np.eye(system.n)
     it = 0
@@ -474,14 +454,16 @@ def newton_refine(system: DelaySystem, lam0: complex, tol: float = 1e-14, maxite
     return lam, _residual(system, lam), it
 
 
-def rightmost_roots(system: DelaySystem | Graph, n_roots: int = 6, order: int | None = None,
-                    refine: bool = True, reduce: bool = True) -> Spectrum:
+def rightmost_roots(system: LinearDelaySystem | Reduction | Graph, n_roots: int = 6, order: int | None = None,
+                    refine: bool = True, reduce: bool = True, delay_scale: float = 1.0) -> Spectrum:
     """The `n_roots` rightmost characteristic roots of one coordinate of (25)-(27).
 
     Parameters
     ----------
-    system : DelaySystem or Graph
-        The DDE, or a graph (then `system_from_graph`, and `reduce_identical_leaves` if `reduce`).
+    system : LinearDelaySystem, Reduction or Graph
+        The DDE: a system, a reduction of one (`teleop_analysis.spectrum.reduce_identical`: its reduced system is
+        discretised and its split-off roots added), or a graph of (25)-(27) (its identical leaves split off
+        exactly first if `reduce`).
     n_roots : int
         How many roots (>= 1), counting each of a complex pair.
     order : int, optional
@@ -490,6 +472,8 @@ def rightmost_roots(system: DelaySystem | Graph, n_roots: int = 6, order: int | 
         Refine each root by `newton_refine` (default).
     reduce : bool
         For a graph: split off identical robots first (exact, and much faster for many robots).
+    delay_scale : float
+        Every delay multiplied by this (> 0; default 1): a scan over a common delay scale.
 
     Returns
     -------
@@ -514,10 +498,11 @@ def rightmost_roots(system: DelaySystem | Graph, n_roots: int = 6, order: int | 
         raise ValueError(f"n_roots must be a whole number >= 1, got {n_roots!r}")
     if order is not None and (not isinstance(order, (int, np.integer)) or order < 2):
         raise ValueError(f"order must be a whole number >= 2 (Chebyshev order M), got {order!r}")
-    if isinstance(system, Graph):
-        if not reduce:
-            check_generator_size(len(system.nodes), DEFAULT_ORDER if order is None else order)
-        system = reduce_identical_leaves(system) if reduce else system_from_graph(system)
+    if not (isinstance(delay_scale, (int, float)) and math.isfinite(delay_scale) and delay_scale > 0):
+        raise ValueError(f"delay_scale must be a finite number > 0, got {delay_scale!r}")
+    if isinstance(system, Graph) and not reduce:
+        check_generator_size(len(system.nodes), DEFAULT_ORDER if order is None else order)
+    system = _float_view(system, float(delay_scale), reduce)
     order = _default_order(system) if order is None else order
     if system.max_delay > 0:
         check_generator_size(system.n, order)
@@ -623,13 +608,14 @@ def check_generator_size(n_states: int, order: int) -> None:
                          "distinct nodes")
 
 
-def spectral_abscissa(system: DelaySystem | Graph, order: int | None = None) -> float:
+def spectral_abscissa(system: LinearDelaySystem | Reduction | Graph, order: int | None = None) -> float:
     """The spectral abscissa ``max Re(lambda)`` of one coordinate of (25)-(27), Newton-refined.
 
     Parameters
     ----------
-    system : DelaySystem or Graph
-        The DDE or a graph (reduced by `reduce_identical_leaves`).
+    system : LinearDelaySystem, Reduction or Graph
+        The DDE: a system, a reduction of one (its reduced system, the split-off roots added), or a graph of
+        (25)-(27) (its identical leaves split off exactly first, `teleop_analysis.spectrum.reduce_identical`).
     order : int, optional
         Chebyshev order M.
 
@@ -659,18 +645,20 @@ DEFAULT_ORDER = 24
 """Default Chebyshev order: the rightmost roots of the paper's network to round-off after Newton (see tests)."""
 
 
-def _default_order(system: DelaySystem) -> int:
+def _default_order(system: _FloatSystem) -> int:
     """The default Chebyshev order (`DEFAULT_ORDER`)."""
     del system
     return DEFAULT_ORDER
 
 
-def _residual(system: DelaySystem, lam: complex) -> float:
+def _residual(system: _FloatSystem, lam: complex) -> float:
     with np.errstate(over="ignore", invalid="ignore"):
         delta = system.characteristic_matrix(lam)
     if not np.all(np.isfinite(delta)):
         return math.inf
     s = np.linalg.svd(delta, compute_uv=False)
+    if s[-1] == 0:
+        return 0.0  # Delta exactly singular (also at lambda = 0 of a system whose matrices vanish: scale 0)
     return float(s[-1] / (abs(lam) + system.scale()))
 
 
