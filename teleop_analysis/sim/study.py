@@ -47,17 +47,17 @@ from typing import Sequence
 
 import numpy as np
 
-from ..scenario.channels import CHANNELS, delay_kind
+from ..scenario.channels import delay_kind
 from ..scenario.errors import ScenarioError
 from ..scenario.graph import Edge, Graph
 from ..scenario.loader import (DEFAULT_SCENARIO, apply_overrides, network_from_dict, parse_overrides, parse_toml,
                                read_scenario_text)
 from ..scenario.network import Network
-from ..scenario.schema import is_integer
 from .grid import available_memory, check_step, choose_step, divides, size_text
 from .inputs import network_state
 from .metrics import MetricContext, Trajectory, resolve_metric
 from .settings import Settings
+from .study_grid import GridAxis, parse_grid, reaches_into_delay, typed_value
 from .varying_study import ACCURACY_RECORDS, PointRuns, accuracy_variables, plan_points, point_job
 from .varying_study import chunk_size as point_chunk_size
 
@@ -68,105 +68,6 @@ BAND_RATIO = 1.25
 
 _CHECKED_POINTS = 6  # full builds that check a composed grid (the corners first, then seeded random points)
 _CHUNK_BYTES = 64 * 2**20  # outputs of one chunk kept under this size
-
-MAX_AXIS_VALUES = 100_000
-"""Most values of one axis: each value's network is built and checked once while planning (a few ms each)."""
-
-
-@dataclass(frozen=True)
-class GridAxis:
-    """One axis of a study's grid: a scenario key and its values.
-
-    Attributes
-    ----------
-    key : str
-        A dotted scenario key, as ``--set`` takes it (``defaults.gain``, ``nodes.r1.x``, ``edges.f-r2.delay``).
-    values : tuple of float
-        Its values, in order (``NUM`` of them, evenly spaced from ``START`` to ``STOP``).
-    """
-
-    key: str
-    values: tuple
-
-    @classmethod
-    def parse(cls, text: str) -> "GridAxis":
-        """An axis from ``KEY=START:STOP:NUM`` (``NUM`` evenly spaced values, both ends included).
-
-        Parameters
-        ----------
-        text : str
-            E.g. ``defaults.gain=1:20:96``.
-
-        Returns
-        -------
-        GridAxis
-
-        Raises
-        ------
-        ValueError
-            If the text is not ``KEY=START:STOP:NUM``, a number is not finite, or ``NUM`` is not a whole number
-            from 1 (an empty axis) to `MAX_AXIS_VALUES`, or ``NUM = 1`` with ``START != STOP``.
-        """
-        key, sep, spec = text.partition("=")
-        key = key.strip()
-        parts = spec.split(":")
-        if not sep or not key or len(parts) != 3:
-            raise ValueError(f"--grid {text!r}: expected KEY=START:STOP:NUM, e.g. defaults.gain=1:20:96")
-        try:
-            start, stop = float(parts[0]), float(parts[1])
-        except ValueError:
-            raise ValueError(f"--grid {text!r}: START and STOP must be numbers") from None
-        try:
-            num = int(parts[2])
-        except ValueError:
-            raise ValueError(f"--grid {text!r}: NUM must be a whole number of values, got {parts[2]!r}") from None
-        if not (math.isfinite(start) and math.isfinite(stop)):
-            raise ValueError(f"--grid {text!r}: START and STOP must be finite")
-        if num < 1:
-            raise ValueError(f"--grid {key}: the axis is empty (NUM = {num}); give NUM >= 1")
-        if num > MAX_AXIS_VALUES:
-            raise ValueError(f"--grid {key}: NUM = {num:,} values on one axis, more than the {MAX_AXIS_VALUES:,} a "
-                             "study plans (each value's network is built and checked once): split the study")
-        if num == 1 and start != stop:
-            raise ValueError(f"--grid {key}: NUM = 1 takes one value, so START must equal STOP")
-        return cls(key, tuple(float(v) for v in np.linspace(start, stop, num)))
-
-    @property
-    def spec(self) -> str:
-        """The axis as ``KEY=START:STOP:NUM``."""
-        return f"{self.key}={self.values[0]:g}:{self.values[-1]:g}:{len(self.values)}"
-
-
-def parse_grid(items: Sequence[str]) -> list[GridAxis]:
-    """Axes from ``KEY=START:STOP:NUM`` strings (`GridAxis.parse`), each key at most once.
-
-    Parameters
-    ----------
-    items : sequence of str
-        The ``--grid`` values.
-
-    Returns
-    -------
-    list of GridAxis
-
-    Raises
-    ------
-    ValueError
-        If there is no axis, an axis is malformed or empty, or a key repeats.
-
-    Notes
-    -----
-    The grid of a study of eqs. (25)-(27) of Palafox & Spong (or its unicycle network) over scenario keys.
-    """
-    if not items:
-        raise ValueError("--grid: give at least one axis KEY=START:STOP:NUM")
-    axes = [GridAxis.parse(t) for t in items]
-    keys = [a.key for a in axes]
-    twice = sorted({k for k in keys if keys.count(k) > 1})
-    if twice:
-        raise ValueError(f"--grid: key(s) {twice} given twice")
-    return axes
-
 
 @dataclass
 class _Group:
@@ -303,7 +204,7 @@ def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: S
     base_raw = apply_overrides(raw, given)
 
     def build(pairs):
-        pairs = [(k, _typed(base_raw, k, v)) for k, v in pairs]
+        pairs = [(k, typed_value(base_raw, k, v)) for k, v in pairs]
         return network_from_dict(apply_overrides(base_raw, pairs), source=text, overrides=tuple(overrides),
                                  base=_files_base(scenario))
 
@@ -314,7 +215,7 @@ def plan_study(scenario: str | Path | None, axes: Sequence[GridAxis], metrics: S
     settings = _settings(base, "the scenario")
     _check_study_memory(base, settings, axes, metrics)
     # time-varying delays somewhere (the scenario's, an axis value's), or an axis inside a delay's table
-    varying = bool(base.graph.varying_delays()) or any(_in_delay(base_raw, a.key) for a in axes)
+    varying = bool(base.graph.varying_delays()) or any(reaches_into_delay(base_raw, a.key) for a in axes)
     probes = _probes(axes, build, progress)
     varying = varying or any(bool(net.graph.varying_delays()) for row in probes for net, _ in row)
     level = settings.level
@@ -541,44 +442,6 @@ def _check_study_memory(base: Network, settings: Settings, axes, metrics) -> Non
         raise ValueError(f"--grid: {n_points:,} points ({' x '.join(str(len(a.values)) for a in axes)}) of "
                          f"{per_point} numbers each need about {size_text(need)}, more than the "
                          f"{size_text(available)} of memory available: use fewer values, or split the study")
-
-
-def _typed(raw, key: str, value):
-    """`value` as `key` takes it: a whole number where the scenario holds one (or, inside a delay's table, where its
-    channel's field is one: a packet channel's ``seed``), else the float of the grid."""
-    parts = key.split(".")
-    current = _lookup(raw, parts)
-    if current is None:
-        table = _lookup(raw, parts[:-1])
-        if isinstance(table, dict):
-            cls = CHANNELS.get(table.get("kind", "table" if {"times", "values"} <= set(table) else None))
-            defaults = {f.name: f.default for f in dataclasses.fields(cls)} if cls is not None else {}
-            current = defaults.get(parts[-1])
-    if is_integer(current) and float(value).is_integer():
-        return int(value)
-    return value
-
-
-def _lookup(raw, parts):
-    """The value at the dotted path `parts` of the scenario dict (lists of tables by name, ``a-b`` or position), or
-    None."""
-    cur = raw
-    for part in parts:
-        if isinstance(cur, list):
-            cur = next((item for i, item in enumerate(cur) if isinstance(item, dict) and (
-                item.get("name") == part or f"{item.get('a')}-{item.get('b')}" == part or str(i) == part)), None)
-        elif isinstance(cur, dict):
-            cur = cur.get(part)
-        else:
-            return None
-    return cur
-
-
-def _in_delay(raw, key: str) -> bool:
-    """Whether `key` reaches inside a link's delay (``defaults.delay.jitter``, ``edges.f-r1.delay_ba.seed``): a
-    channel's parameter, whose points a study runs one at a time."""
-    parts = key.split(".")
-    return any(p in ("delay", "delay_ba") for p in parts[:-1]) and parts[0] in ("defaults", "edges")
 
 
 def _require_constant_delays(net: Network, where: str) -> None:
