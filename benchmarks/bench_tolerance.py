@@ -43,7 +43,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from teleop_analysis.model.dde import network_model  # noqa: E402
 from teleop_analysis.scenario import ExpressionDelay, Network, PacketLossChannel, TableDelay, paper_graph  # noqa
-from teleop_analysis.scenario.sampling import delay_signal  # noqa: E402
+from teleop_analysis.sim.delay_signal import delay_signal  # noqa: E402
 from teleop_analysis.sim import Settings, build_plan, inputs, simulate  # noqa: E402
 from teleop_analysis.sim import build as _build  # noqa: E402
 

@@ -115,7 +115,7 @@ layout_error = float(np.max(np.abs(formation_setpoints((0.0, 0.0), 0.0, shape) -
 moved = formation_setpoints((4.0, -2.0), 0.7, shape)
 dist = lambda p: np.linalg.norm(p[:, None] - p[None], axis=-1)  # noqa: E731
 rigid_error = float(np.max(np.abs(dist(moved) - dist(points))))
-print(f"l = {shape.lengths.round(4)}, phi(0) = {shape.angles.round(4)}; layout error {layout_error:.1e} m, "
+print(f"l = {np.round(shape.lengths, 4)}, phi(0) = {np.round(shape.angles, 4)}; layout error {layout_error:.1e} m, "
       f"distance change after a move {rigid_error:.1e} m")
 
 # %% [markdown]

@@ -20,8 +20,28 @@ import sympy as sp
 from .codegen import numpy_function
 from .model.kinematics import heading_solution, kinematics_model
 from .model.printed import kinematics as printed
-from .model.symbols import (d, gamma_0, k, k_x, k_y, phi, phi_0, r_0, t, theta_0, w_0, x_c, x_d, x_p, x_p0,
-                            y_c, y_d, y_p, y_p0)
+from .model.symbols import (
+    d,
+    gamma_0,
+    k,
+    k_x,
+    k_y,
+    phi,
+    phi_0,
+    r_0,
+    t,
+    theta_0,
+    w_0,
+    x_c,
+    x_d,
+    x_p,
+    x_p0,
+    y_c,
+    y_d,
+    y_p,
+    y_p0,
+)
+from .scenario.shape import wrap_angle as scalar_wrap_angle
 
 __all__ = [
     "Prop31Trajectory",
@@ -158,11 +178,7 @@ def wrap_angle(angle):
     Used for ``w_0``, the relative heading ``phi_0 - gamma_0`` of eq. (34) of Palafox & Spong on the
     principal branch; ``-pi`` maps to ``pi``.
     """
-    angle = np.asarray(angle, dtype=float)
-    n = np.ceil((angle - math.pi) / (2 * math.pi))
-    out = angle - 2 * math.pi * n
-    out = np.where(out <= -math.pi, out + 2 * math.pi, out)
-    out = np.where(out > math.pi, out - 2 * math.pi, out)
+    out = np.vectorize(scalar_wrap_angle, otypes=[float])(np.asarray(angle, dtype=float))
     return out if out.ndim else float(out)
 
 

@@ -85,7 +85,7 @@ def formation_setpoints(formation_point: Sequence[float], formation_heading: flo
     heading = float(formation_heading)
     if not np.isfinite(heading):
         raise ValueError("formation_heading must be finite")
-    out = _setpoint_numpy()(point[0], point[1], heading, shape.lengths, shape.angles)
+    out = _setpoint_numpy()(point[0], point[1], heading, np.asarray(shape.lengths), np.asarray(shape.angles))
     return np.asarray(out, dtype=float)[:, 0, :].T
 
 

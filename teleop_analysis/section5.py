@@ -29,7 +29,7 @@ from .scenario.channels import Channel
 from .scenario.errors import ScenarioError
 from .scenario.loader import load_network, network_from_text
 from .scenario.network import Network
-from .scenario.sampling import delay_signal
+from .sim.delay_signal import delay_signal
 from .sim import Results, Settings, simulate
 from .sim.inputs import signal_values
 

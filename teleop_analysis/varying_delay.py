@@ -31,7 +31,7 @@ from .cache import fingerprint
 from .scenario.channels import Channel, ExpressionDelay, PacketLossChannel, TableDelay, TraceDelay
 from .scenario.graph import paper_graph
 from .scenario.loader import DEFAULT_SCENARIO
-from .scenario.sampling import delay_signal
+from .sim.delay_signal import delay_signal
 from .scenario.network import Network
 from .section5 import Section5Run, free_motion, metrics, paper_run, shared_run
 from .sim import Results, Settings, simulate

@@ -15,6 +15,7 @@ from teleop_analysis.cli import main
 from teleop_analysis.scenario import ScenarioError
 from teleop_analysis.scenario.expressions import parse_expression, parse_number
 from teleop_analysis.scenario.loader import load_network, network_from_text, parse_overrides
+from teleop_analysis.sim import Settings, simulate
 
 LIN = """[defaults]
 gain = 10.0
@@ -239,9 +240,10 @@ def test_a_model_too_large_to_build_is_refused_before_any_sympy_work(tmp_path, c
 
 def test_a_packet_channel_asking_for_too_many_samples_is_refused():
     text = LIN.replace("delay = 0.5", 'delay = {kind = "packet-loss", period = 1e-9, latency = 0.5, loss = 0.1}')
+    net = network_from_text(text)  # data: its parameters are valid; the run refuses what it would have to draw
     with pytest.raises(ScenarioError, match=r"packet-loss\.period = 1e-09 s.*: a run to t = 2 s sends "
                                             r"2,000,000,002 samples.*more than the 16,777,216 a channel holds"):
-        network_from_text(text)
+        simulate(net, Settings.from_mapping(net.simulation))
 
 
 def test_readers_bound_nesting_and_size(tmp_path):

@@ -9,8 +9,9 @@ import pytest
 from teleop_analysis.scenario import (CHANNELS, Edge, ExpressionDelay, PacketLossChannel, ScenarioError, TableDelay,
                                       TraceDelay, load_network, network_from_text, paper_graph, parse_delay)
 from teleop_analysis.scenario.channels import read_trace
-from teleop_analysis.scenario.sampling import delay_signal
 from teleop_analysis.scenario.schema import DELAY_KINDS
+from teleop_analysis.sim import Settings, simulate
+from teleop_analysis.sim.delay_signal import delay_signal
 from teleop_analysis.spectrum import linear_matrices
 
 SINE = "0.5 + 0.45*sin(5*t)"
@@ -174,12 +175,14 @@ def test_a_formula_names_its_constants_and_each_is_a_key_of_its_own():
     ("{A = 0.45, w = 5, sin = 1}", r"'sin' cannot name a parameter"),
     ('{A = "x", w = 5}', r"defaults\.delay\.parameters\.A must be a number or a numeric expression"),
     ("3", r"defaults\.delay\.parameters must be a table of name = number"),
-    ("{A = 0.6, w = 5}", r"defaults\.delay: the delay T\(t\) = '0\.5 \+ 0\.6 \* sin\(5\.0 \* t\)' is negative"),
+    ("{A = 0.6, w = 5}", r"edges\.m-f\.delay: the delay T\(t\) = '0\.5 \+ 0\.6 \* sin\(5\.0 \* t\)' is negative"),
 ], ids=["unused", "missing", "time", "function", "not-a-number", "not-a-table", "negative-delay"])
 def test_bad_parameters_of_a_formula_name_the_field(parameters, match):
+    """Refused when loaded, or (a value out of range over the horizon) by the run."""
     text = f'defaults.delay={{kind = "expression", expression = "0.5 + A*sin(w*t)", parameters = {parameters}}}'
     with pytest.raises(ScenarioError, match=match):
-        load_network(overrides=[text, "simulation.horizon=10"])
+        net = load_network(overrides=[text, "simulation.horizon=10"])
+        simulate(net, Settings.from_mapping(net.simulation))
 
 
 def test_an_analysis_of_constant_delays_refuses_a_varying_one():
@@ -197,18 +200,12 @@ _NODES = "[[nodes]]\nname = 'm'\nkind = 'master'\n[[nodes]]\nname = 'f'\nkind = 
     (["defaults.delay=-0.2"], r"defaults\.delay must be a finite number >= 0 \(s\), got -0\.2"),
     (["defaults.delay=0.5 + x"],
      r"defaults\.delay must be a number \(s\) or a formula in t .*only symbol allowed is t"),
-    (["defaults.delay=0.1 - 0.2*sin(t)", "simulation.horizon=10"],
-     r"defaults\.delay: the delay T\(t\) = '0\.1 - 0\.2\*sin\(t\)' is negative at t = .* t - T\(t\) after t"),
-    (["defaults.delay=0.5 + 20*t", "simulation.horizon=10"],
-     r"defaults\.delay: .* reaches T = 200\.5 s .* beyond max_delay = 10 s, the longest past the run keeps"),
     (['defaults.delay={kind = "packet-loss", period = 0.02, loss = 1.5}'],
      r"defaults\.delay\.loss must be a probability in \[0, 1\], got 1\.5"),
     (['defaults.delay={kind = "packet-loss", period = 0.02, model = "gilbert-elliott", p_gb = -0.1}'],
      r"defaults\.delay\.p_gb must be a probability in \[0, 1\]"),
     (['defaults.delay={kind = "packet-loss", period = 0, loss = 0.1}'],
      r"defaults\.delay\.period must be a finite number > 0 \(s\)"),
-    (['defaults.delay={kind = "packet-loss", period = 0.02, latency = 0.3, loss = 0.999, seed = 1}',
-      "simulation.horizon=100"], r"defaults\.delay: the packet-loss channel .* beyond max_delay = 10 s"),
     (['defaults.delay={kind = "packet-loss", period = 0.02, model = "gilbert-elliott", loss = 0.1}'],
      r"defaults\.delay\.loss belongs to model = 'bernoulli'"),
     (['defaults.delay={kind = "packet-loss", loss = 0.1}'], r"defaults\.delay\.period is required"),
@@ -228,13 +225,28 @@ _NODES = "[[nodes]]\nname = 'm'\nkind = 'master'\n[[nodes]]\nname = 'f'\nkind = 
     (['defaults.delay={kind = "expression", expression = "0.5 + t", max_delay = -1}'],
      r"defaults\.delay\.max_delay must be a finite number > 0"),
     (["defaults.delay=true"], r"defaults\.delay must be a delay \(s\)"),
-], ids=["negative", "other-symbol", "negative-formula", "beyond-history", "probability", "ge-probability",
-        "period", "burst-beyond-history", "ge-with-loss", "no-period", "seed", "unknown-kind", "unknown-key",
-        "table-negative", "table-times", "table-lengths", "trace-missing", "trace-interpolation", "max-delay",
-        "bool"])
+], ids=["negative", "other-symbol", "probability", "ge-probability", "period", "ge-with-loss", "no-period", "seed",
+        "unknown-kind", "unknown-key", "table-negative", "table-times", "table-lengths", "trace-missing",
+        "trace-interpolation", "max-delay", "bool"])
 def test_bad_channel_input_names_the_field(overrides, match):
     with pytest.raises(ScenarioError, match=match):
         load_network(overrides=overrides)
+
+
+@pytest.mark.parametrize("overrides,match", [
+    (["defaults.delay=0.1 - 0.2*sin(t)", "simulation.horizon=10"],
+     r"edges\.m-f\.delay: the delay T\(t\) = '0\.1 - 0\.2\*sin\(t\)' is negative at t = .* t - T\(t\) after t"),
+    (["defaults.delay=0.5 + 20*t", "simulation.horizon=10"],
+     r"edges\.m-f\.delay: .* reaches T = 200\.5 s .* beyond max_delay = 10 s, the longest past the run keeps"),
+    (['defaults.delay={kind = "packet-loss", period = 0.02, latency = 0.3, loss = 0.999, seed = 1}',
+      "simulation.horizon=100"], r"edges\.m-f\.delay: the packet-loss channel .* beyond max_delay = 10 s"),
+], ids=["negative-formula", "beyond-history", "burst-beyond-history"])
+def test_a_delay_that_breaks_a_rule_over_the_horizon_is_refused_by_the_run_naming_the_link(overrides, match):
+    """A channel is data when loaded (its parameters checked there); its values over a horizon are numbers, checked
+    by the simulator over the horizon it runs, before it builds anything."""
+    net = load_network(overrides=overrides)
+    with pytest.raises(ScenarioError, match=match):
+        simulate(net, Settings.from_mapping(net.simulation))
 
 
 @pytest.mark.parametrize("rows,match", [
@@ -246,8 +258,10 @@ def test_bad_channel_input_names_the_field(overrides, match):
     ("0, 0.5\n5, 0.5\n", r"edges\.m-f\.delay: the delay trace .*d\.csv covers \[0, 5\] s, not the run's \[0, 10\] s"),
 ], ids=["text", "three-columns", "times", "negative", "one-row", "too-short"])
 def test_a_bad_trace_names_the_file_line_and_rule(tmp_path, rows, match):
+    """A malformed file is refused when loaded; one too short for the horizon by the run (its horizon)."""
     (tmp_path / "d.csv").write_text(rows)
     text = (_NODES + "[simulation]\nhorizon = 10\n[[edges]]\na = 'm'\nb = 'f'\n"
             "delay = {kind = 'trace', file = 'd.csv'}\n")
     with pytest.raises(ScenarioError, match=match):
-        network_from_text(text, base=tmp_path)
+        net = network_from_text(text, base=tmp_path)
+        simulate(net, Settings.from_mapping(net.simulation))

@@ -97,7 +97,7 @@ def test_the_expression_parser_accepts_or_says_why_within_budget(text):
 @given(expressions)
 def test_a_delay_formula_accepts_or_says_why_within_budget(text):
     from teleop_analysis.scenario.channels import parse_delay
-    from teleop_analysis.scenario.sampling import delay_signal
+    from teleop_analysis.sim.delay_signal import delay_signal
 
     delay = _accepts_or_says(lambda: parse_delay(text, "defaults.delay"))
     if delay is not None and not isinstance(delay, float):

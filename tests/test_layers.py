@@ -345,3 +345,13 @@ def test_a_numeric_library_loaded_through_a_chain_is_caught(tmp_path):
                                     "model/network.py": "from ..scenario import matrices\n"})
     assert "numpy" in loaded_numerics(root, "teleop_analysis.model.network")
     assert "numpy" not in loaded_numerics(root, "teleop_analysis.scenario.graph")
+
+
+def test_the_scenario_floor_loads_no_numeric_library():
+    """Scenarios are data: schema, parsing and validation in the standard library and sympy. The numbers of a
+    time-varying delay are the simulator's (`teleop_analysis.sim.delay_signal`); only `LinearDelaySystem.to_float`
+    imports numpy, when called."""
+    scenario = sorted(m for m in modules(ROOT / "teleop_analysis") if m.startswith("teleop_analysis.scenario"))
+    own = loaded_numerics(ROOT / "teleop_analysis", "sympy")
+    loaded = [m for m in loaded_numerics(ROOT / "teleop_analysis", "; import ".join(scenario)) if m not in own]
+    assert loaded == [], f"importing the scenario floor loads {loaded}: a scenario is data"

@@ -90,7 +90,7 @@ def test_points_that_differ_only_in_gains_share_the_plans_of_their_channel():
     (["defaults.delay.seed=0:1:3"], [PACKETS], METRICS,
      r"--grid defaults\.delay\.seed=0\.5: defaults\.delay\.seed must be a whole number >= 0, got 0\.5"),
     (["defaults.delay.parameters.A=0.3:0.6:2"], [SINE], METRICS,
-     r"--grid defaults\.delay\.parameters\.A=0\.6: defaults\.delay: the delay T\(t\) = .* is negative"),
+     r"--grid point defaults\.delay\.parameters\.A=0\.6: edges\.m-f\.delay: the delay T\(t\) = .* is negative"),
     (["defaults.delay.jitter=0:0.1:2"], [PACKETS], ["max-formation-error"],
      r"--grid point defaults\.delay\.jitter=0: metric max-formation-error: .* needs constant delays"),
     (["defaults.delay.jitter=0:0.1:2"], [PACKETS], ["spectral-abscissa"],

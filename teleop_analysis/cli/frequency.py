@@ -83,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
     """Run ``frequency``: 0 when the interval was proved, 1 when it could not be (the reason is printed)."""
     from ..certify import CertificationError
     from ..frequency import certify_h2, certify_hinf
-    from ..frequency.certificate import h2_document, hinf_document, write_certificate
+    from ..certificates import write
+    from ..frequency.certificate import h2_document, hinf_document
 
     if args.max_cells < 1:
         raise ValueError(f"--max-cells must be >= 1, got {args.max_cells}")
@@ -106,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"teleop-analysis frequency: not certified: {exc}", file=sys.stderr)
         return 1
     seconds = time.perf_counter() - start
-    path = write_certificate(doc, args.out) if args.out is not None else None
+    path = write(doc, args.out)[0] if args.out is not None else None
     if args.json:
         print(json.dumps({"target": description, "norm": args.norm, "statement": cert.statement(),
                           "interval": [doc["norm"]["lower"], doc["norm"]["upper"]], "width": cert.width,

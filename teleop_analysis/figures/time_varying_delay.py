@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import varying_delay as vd
 from ..scenario.channels import ExpressionDelay, PacketLossChannel, TableDelay
-from ..scenario.sampling import delay_signal
+from ..sim.delay_signal import delay_signal
 from ..section5 import robot_errors
 from . import COLUMN_WIDTH, FigureSpec, styled
 

@@ -19,8 +19,6 @@ norm, three-valued), re-checked by `teleop_analysis.recheck.two_port`.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from fractions import Fraction
@@ -33,7 +31,7 @@ from .two_port import BandAnalysis, TwoPort
 from .windows import StabilityWindows
 
 __all__ = ["FORMAT_HINF", "FORMAT_H2", "FORMAT_WINDOWS", "FORMAT_TWO_PORT", "VERSION", "hinf_document",
-           "h2_document", "windows_documents", "two_port_document", "write_certificate", "RECHECK"]
+           "h2_document", "windows_documents", "two_port_document", "RECHECK"]
 
 FORMAT_HINF = "teleop-analysis/hinf"
 FORMAT_H2 = "teleop-analysis/h2"
@@ -257,32 +255,6 @@ def _widen(lo: Fraction, hi: Fraction) -> tuple:
     """``[lo, hi]`` widened by 1e-20 of its size and rounded outward to 22 significant digits, as exact text."""
     pad = (abs(lo) + abs(hi)) / 10 ** 20
     return decimal_down(lo - pad, 22), decimal_up(hi + pad, 22)
-
-
-def write_certificate(doc: dict, path: str | Path) -> Path:
-    """Re-check a certificate with its standalone re-checker and write it atomically, with the re-checker's statement.
-
-    Parameters
-    ----------
-    doc : dict
-        From `hinf_document`, `h2_document`, `windows_documents` or `two_port_document`.
-    path : str or Path
-        The file.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Raises
-    ------
-    teleop_analysis.certificates.CertificateError
-        If the re-checker refuses it (nothing is written).
-    teleop_analysis.files.OutputError
-        If the path cannot be written (the message names it).
-    """
-    from ..certificates import write
-
-    return write(doc, path)[0]
 
 
 def exact_text(q: Fraction) -> str:

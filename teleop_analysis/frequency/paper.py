@@ -21,7 +21,8 @@ import numpy as np
 from ..cache import cached_json
 from ..scenario.graph import paper_graph
 from ..scenario.system import LinearDelaySystem
-from .certificate import h2_document, hinf_document, two_port_document, windows_documents, write_certificate
+from ..certificates import write
+from .certificate import h2_document, hinf_document, two_port_document, windows_documents
 from .channels import channel_system
 from .h2 import certify_h2
 from .hinf import certify_hinf
@@ -156,7 +157,7 @@ def write_report_certificates(outdir) -> list[Path]:
     outdir = Path(outdir)
     (outdir / "certificates").mkdir(parents=True, exist_ok=True)
     docs = documents()
-    return [write_certificate(docs[n], outdir / certificate_path(n)) for n in CERTIFICATE_NAMES]
+    return [write(docs[n], outdir / certificate_path(n))[0] for n in CERTIFICATE_NAMES]
 
 
 def study() -> dict:

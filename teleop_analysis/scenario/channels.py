@@ -20,7 +20,7 @@ kind                the delay ``T(t)`` (s) with which the receiver gets the send
 ==================  =====================================================================================
 
 Each kind here is data: its parameters, checked when it is made. Its numbers come from
-`teleop_analysis.scenario.sampling.delay_signal`, which evaluates ``T(t)`` vectorised, from the right
+`teleop_analysis.sim.delay_signal.delay_signal`, which evaluates ``T(t)`` vectorised, from the right
 (``side="right"``, the value from ``t`` on) or the left (the value just before ``t``, where ``T`` jumps); knows
 where it is not smooth (`DelaySignal.breaks`: a jump of ``T`` makes the receiver's derivative jump, order 1; a jump
 of ``T'`` its second derivative, order 2); finds the times at which ``t - T(t)`` crosses given earlier times

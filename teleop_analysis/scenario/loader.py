@@ -17,7 +17,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from .channels import Channel, parse_delay
+from .channels import parse_delay
 from .errors import ScenarioError
 from .expressions import parse_number
 from .graph import Edge, Graph, Node
@@ -25,7 +25,6 @@ from .history import History
 from .network import Network, NodeSpec, Operator
 from .obstacles import DEFAULT_GRADIENT_CAP, Obstacle, Potential, Signal
 from .reading import MAX_DEPTH, MAX_SCENARIO_BYTES, parse_toml, read_scenario_text, too_deep
-from .sampling import delay_signal
 from .schema import SCHEMA, TOP, top_level_tables
 from .shape import default_shape
 
@@ -245,8 +244,8 @@ def network_from_dict(raw: Mapping, source: str = "", overrides: tuple[str, ...]
     Notes
     -----
     Nodes, links and anchors of (25)-(27); shape of (15)-(16); potential and obstacles of (17)-(19). A
-    time-varying delay is checked over the horizon of ``[simulation]`` when the scenario gives one (and
-    always again by the simulator over the horizon it runs).
+    time-varying delay is data here (its parameters checked); its values over a horizon are checked by the
+    simulator, over the horizon it runs, before it builds anything (`teleop_analysis.sim.delay_signal`).
     """
     _check_top_level(raw)
     base = None if base is None else Path(base)
@@ -255,10 +254,7 @@ def network_from_dict(raw: Mapping, source: str = "", overrides: tuple[str, ...]
     nodes = _nodes(raw, d_offset)
     names = [n.name for n in nodes]
     nodes = _shape(raw, nodes)
-    varying: list = []  # (field, channel) of every time-varying delay, checked over the horizon below
-    if isinstance(d_delay, Channel):
-        varying.append(("defaults.delay", d_delay))
-    edges = _edges(raw, nodes, names, d_gain, d_delay, base, varying) if "edges" in raw else \
+    edges = _edges(raw, nodes, names, d_gain, d_delay, base) if "edges" in raw else \
         _paper_edges(nodes, d_gain, d_delay)
     anchors = _anchors(raw, nodes, names, d_gain)
     graph = _graph(nodes, names, edges, anchors)
@@ -268,11 +264,6 @@ def network_from_dict(raw: Mapping, source: str = "", overrides: tuple[str, ...]
     simulation = raw.get("simulation", {})
     if not isinstance(simulation, dict):
         raise ScenarioError(f"simulation must be a table ([simulation]), got {simulation!r}")
-    if varying and "horizon" in simulation:
-        horizon = parse_number(simulation["horizon"], "simulation.horizon")
-        if math.isfinite(horizon) and horizon > 0:
-            for where, channel in varying:
-                delay_signal(channel).validate(horizon, where)
     choices = _table(raw, "choices")
     return Network(graph, tuple(nodes), potential, tuple(obstacles), operator, master_model,
                    _history(raw, names), dict(simulation), source, tuple(overrides), dict(choices))
@@ -411,7 +402,7 @@ def _operator(raw):
     return Operator(series["times"], series["x"], series["y"])
 
 
-def _edges(raw, nodes, names, d_gain, d_delay, base, varying):
+def _edges(raw, nodes, names, d_gain, d_delay, base):
     edges = []
     for item in _tables(raw, "edges"):
         where = f"edges.{item.get('a')}-{item.get('b')}"
@@ -426,9 +417,6 @@ def _edges(raw, nodes, names, d_gain, d_delay, base, varying):
         for k, v in (("gain", gain), ("gain_ba", gain_ba)):
             if not (math.isfinite(v) and v > 0):
                 raise ScenarioError(f"{where}.{k} must be a finite number > 0 (1/s), got {v!r}")
-        for k, v in (("delay", delay), ("delay_ba", delay_ba)):
-            if isinstance(v, Channel) and ("delay" in item or k == "delay_ba"):
-                varying.append((f"{where}.{k}", v))
         edges.append(Edge(item["a"], item["b"], gain, delay, gain_ba, delay_ba))
     return edges
 

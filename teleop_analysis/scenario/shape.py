@@ -9,53 +9,40 @@ the sympy model `teleop_analysis.model.formation`; a test checks that `default_s
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Sequence
-
-import numpy as np
 
 __all__ = ["FormationShape", "default_shape", "heading_shape", "wrap_angle"]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True)
 class FormationShape:
     """A formation shape: every robot's place ``(l_i, phi0_i)`` in the formation.
 
     Attributes
     ----------
-    lengths : numpy.ndarray
-        ``l_i`` for each robot, m, shape ``(N,)``, each >= 0.
-    angles : numpy.ndarray
-        ``phi(0)_i`` for each robot, rad, wrapped to (-pi, pi], shape ``(N,)``.
+    lengths : tuple of float
+        ``l_i`` for each robot, m, each >= 0.
+    angles : tuple of float
+        ``phi(0)_i`` for each robot, rad, wrapped to (-pi, pi].
     """
 
-    lengths: np.ndarray
-    angles: np.ndarray
+    lengths: tuple
+    angles: tuple
 
     def __post_init__(self) -> None:
-        lengths = np.atleast_1d(np.asarray(self.lengths, dtype=float))
-        angles = np.atleast_1d(np.asarray(self.angles, dtype=float))
-        if lengths.ndim != 1 or lengths.shape != angles.shape:
-            raise ValueError(f"shape: lengths {lengths.shape} and angles {angles.shape} must be equal 1-d arrays")
-        if not (np.all(np.isfinite(lengths)) and np.all(np.isfinite(angles))):
-            raise ValueError("shape: lengths and angles must be finite")
-        if np.any(lengths < 0):
+        lengths, angles = _floats(self.lengths, "lengths"), _floats(self.angles, "angles")
+        if len(lengths) != len(angles):
+            raise ValueError(f"shape: lengths and angles must be equal in number (one each per robot), got "
+                             f"{len(lengths)} and {len(angles)}")
+        if any(v < 0 for v in lengths):
             raise ValueError("shape: every l_i must be >= 0 (a distance)")
-        lengths.setflags(write=False)
-        angles.setflags(write=False)
         object.__setattr__(self, "lengths", lengths)
         object.__setattr__(self, "angles", angles)
 
     def __len__(self) -> int:
-        return int(self.lengths.size)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, FormationShape):
-            return NotImplemented
-        return bool(np.array_equal(self.lengths, other.lengths) and np.array_equal(self.angles, other.angles))
-
-    def __hash__(self) -> int:
-        return hash((tuple(self.lengths.tolist()), tuple(self.angles.tolist())))
+        return len(self.lengths)
 
 
 def default_shape(robot_points: Sequence[Sequence[float]], formation_point: Sequence[float] = (0.0, 0.0),
@@ -81,7 +68,7 @@ def default_shape(robot_points: Sequence[Sequence[float]], formation_point: Sequ
     Raises
     ------
     ValueError
-        If a point is not finite or the array is not ``(N, 2)``.
+        If a point is not finite or not a pair.
 
     Notes
     -----
@@ -92,21 +79,20 @@ def default_shape(robot_points: Sequence[Sequence[float]], formation_point: Sequ
     Examples
     --------
     >>> s = default_shape([(3.0, -3.0)])
-    >>> round(float(s.lengths[0]), 12), round(float(s.angles[0] / np.pi), 12)
+    >>> round(s.lengths[0], 12), round(s.angles[0] / math.pi, 12)
     (4.242640687119, 0.75)
     """
-    pts = np.asarray(robot_points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
-        raise ValueError(f"robot_points must be a finite (N, 2) array of controlled points, got shape {pts.shape}")
-    centre = np.asarray(formation_point, dtype=float)
-    if centre.shape != (2,) or not np.all(np.isfinite(centre)):
-        raise ValueError("formation_point must be two finite numbers")
-    if not np.isfinite(formation_heading):
+    pts = [_pair(p, f"robot_points[{i}]") for i, p in enumerate(robot_points)]
+    cx, cy = _pair(formation_point, "formation_point")
+    if not _finite(formation_heading):
         raise ValueError("formation_heading must be finite")
-    rel = pts - centre
-    lengths = np.hypot(rel[:, 0], rel[:, 1])
-    angles = np.where(lengths > 0, np.arctan2(rel[:, 1], rel[:, 0]) - formation_heading - np.pi, 0.0)
-    return FormationShape(lengths, wrap_angle(angles))
+    lengths, angles = [], []
+    for x, y in pts:
+        dx, dy = x - cx, y - cy
+        length = math.hypot(dx, dy)
+        lengths.append(length)
+        angles.append(wrap_angle(math.atan2(dy, dx) - formation_heading - math.pi) if length > 0 else 0.0)
+    return FormationShape(tuple(lengths), tuple(angles))
 
 
 def heading_shape(robot_points: Sequence[Sequence[float]], robot_headings: Sequence[float],
@@ -118,7 +104,7 @@ def heading_shape(robot_points: Sequence[Sequence[float]], robot_headings: Seque
     robot_points : sequence of (x, y)
         Each robot's initial controlled point, m, shape ``(N, 2)``; gives ``l_i = |p_i(0) - p_f(0)|``.
     robot_headings : sequence of float
-        Each robot's initial heading ``phi_i(0)``, rad, shape ``(N,)``.
+        Each robot's initial heading ``phi_i(0)``, rad, one per robot.
     formation_point : sequence of 2 floats
         The formation's initial point, m.
     formation_heading : float
@@ -139,30 +125,58 @@ def heading_shape(robot_points: Sequence[Sequence[float]], robot_headings: Seque
     -----
     The alternative reading of eqs. (15)-(16) of Palafox & Spong.
     """
-    pts = np.asarray(robot_points, dtype=float)
-    heads = np.atleast_1d(np.asarray(robot_headings, dtype=float))
-    base = default_shape(pts, formation_point, formation_heading)
-    if heads.shape != (len(base),) or not np.all(np.isfinite(heads)):
-        raise ValueError(f"robot_headings must be {len(base)} finite numbers, got shape {heads.shape}")
-    return FormationShape(base.lengths, wrap_angle(heads - formation_heading))
+    base = default_shape(robot_points, formation_point, formation_heading)
+    try:
+        heads = _floats(robot_headings, "robot_headings")
+    except (TypeError, ValueError):
+        heads = ()
+    if len(heads) != len(base):
+        raise ValueError(f"robot_headings must be {len(base)} finite numbers, one per robot")
+    return FormationShape(base.lengths, tuple(wrap_angle(h - formation_heading) for h in heads))
 
 
-def wrap_angle(a):
-    """Wrap angles to (-pi, pi].
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle to ``(-pi, pi]``, leaving a value already in that interval exactly unchanged.
 
     Parameters
     ----------
-    a : array_like
-        Angles, rad.
+    angle : float
+        Rad, finite.
 
     Returns
     -------
-    numpy.ndarray
-        The same angles modulo 2 pi, in (-pi, pi].
+    float
+        ``angle - 2 pi n`` in ``(-pi, pi]``; ``-pi`` maps to ``pi``.
 
     Notes
     -----
-    The angles ``phi(0)_i`` of eqs. (15)-(16) of Palafox & Spong are kept in this range.
+    The angles ``phi(0)_i`` of eqs. (15)-(16) of Palafox & Spong, and the relative heading ``w_0`` of eq. (34)
+    (`teleop_analysis.closed_form.wrap_angle` applies this to arrays), on the principal branch.
     """
-    out = np.mod(np.asarray(a, dtype=float) + np.pi, 2 * np.pi) - np.pi
-    return np.where(out == -np.pi, np.pi, out)
+    out = float(angle) - 2 * math.pi * math.ceil((float(angle) - math.pi) / (2 * math.pi))
+    if out <= -math.pi:
+        out += 2 * math.pi
+    elif out > math.pi:
+        out -= 2 * math.pi
+    return out
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _floats(values, what: str) -> tuple:
+    out = tuple(float(v) for v in values)
+    if not all(math.isfinite(v) for v in out):
+        raise ValueError(f"shape: {what} must be finite")
+    return out
+
+
+def _pair(point, what: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in point)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be two finite numbers (x, y), got {point!r}") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{what} must be two finite numbers (x, y), got {point!r}")
+    return x, y

@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from ..scenario.channels import Channel, TableDelay
-from ..scenario.sampling import delay_signal
+from .delay_signal import delay_signal
 from ..scenario.graph import Graph
 from .exact import method_of_steps
 

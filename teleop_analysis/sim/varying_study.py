@@ -47,7 +47,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..scenario.channels import Channel
-from ..scenario.sampling import delay_signal
+from .delay_signal import delay_signal
 from ..scenario.errors import ScenarioError
 from ..scenario.graph import Edge, Graph
 from ..scenario.network import Network

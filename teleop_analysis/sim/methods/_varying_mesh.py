@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ...scenario.channels import Channel
-from ...scenario.sampling import delay_signal
+from ..delay_signal import delay_signal
 
 __all__: list[str] = []
 

@@ -41,7 +41,7 @@ import numpy as np
 import sympy as sp
 
 from ...scenario.channels import Channel, PacketLossChannel, delay_kind
-from ...scenario.sampling import SAMPLE_STEP, delay_signal
+from ..delay_signal import SAMPLE_STEP, delay_signal
 from ...scenario.schema import is_finite_number, is_integer
 from ..grid import Generated, check_memory, generate_substituted, stiffness_rate
 from ..inputs import exogenous_values, history_values

@@ -2,11 +2,11 @@
 its bounds over a horizon, and its check against them.
 
 The channels of `teleop_analysis.scenario.channels` are data (their parameters); `delay_signal` gives one as a
-numeric signal of time (`DelaySignal`), as the loader needs to check a scenario's delays over its horizon and the
-simulator to run them. A delay is sampled on a grid of `SAMPLE_STEP` (with its known kinks added), and each sign
-change, crossing or extremum found there is refined to round-off (bisection, an exact solve where ``T`` is linear
-between samples, golden section). A packet-loss channel draws its packets from its seed and its link's name
-(numpy's PCG64), the same packets for every horizon.
+numeric signal of time (`DelaySignal`), as the simulator needs to check a run's delays over its horizon
+(`DelaySignal.validate`, before anything is built) and to run them. A delay is sampled on a grid of
+`SAMPLE_STEP` (with its known kinks added), and each sign change, crossing or extremum found there is refined to
+round-off (bisection, an exact solve where ``T`` is linear between samples, golden section). A packet-loss
+channel draws its packets from its seed and its link's name (numpy's PCG64), the same packets for every horizon.
 """
 
 from __future__ import annotations
@@ -18,10 +18,10 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from .channels import (DEFAULT_MAX_DELAY, Bounds, Channel, ExpressionDelay, PacketLossChannel, TableDelay,
-                       TraceDelay)
-from .errors import ScenarioError
-from .expressions import TIME, parse_expression
+from ..scenario.channels import (DEFAULT_MAX_DELAY, Bounds, Channel, ExpressionDelay, PacketLossChannel, TableDelay,
+                                 TraceDelay)
+from ..scenario.errors import ScenarioError
+from ..scenario.expressions import TIME, parse_expression
 
 __all__ = ["SAMPLE_STEP", "MAX_PACKETS", "DelaySignal", "delay_signal"]
 
