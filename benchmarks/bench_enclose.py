@@ -32,8 +32,8 @@ import tempfile
 import time
 from fractions import Fraction
 
-from teleop_analysis.enclose import (compile_network, enclose_dde, enclose_linear, linear_document, recheck,
-                                     write_enclosure_certificate)
+from teleop_analysis.certificates import write
+from teleop_analysis.enclose import compile_network, enclose_dde, enclose_linear, linear_document, recheck
 from teleop_analysis.enclose import nonlinear as nl
 from teleop_analysis.model.linear_network import linear_network_model
 from teleop_analysis.scenario import load_network
@@ -56,8 +56,8 @@ def linear_rows() -> list[tuple]:
             with tempfile.TemporaryDirectory() as folder:
                 path = os.path.join(folder, "linear.json.gz")
                 t0 = time.perf_counter()
-                write_enclosure_certificate(linear_document(enc), path)
-                wrote = time.perf_counter() - t0
+                write(linear_document(enc), path)  # re-checked first, as every certificate the toolkit writes
+                wrote = time.perf_counter() - t0  # so this includes one re-check
                 size = os.path.getsize(path) / 1e6
                 t0 = time.perf_counter()
                 recheck.check(recheck.read(path))

@@ -13,12 +13,15 @@ is the specification of its formats (what a file proves, each premise, the argum
 The toolkit never states what a certificate proves by itself: `write` re-checks a document before writing it and
 stores the re-checker's own statement in it (a re-checker refuses a file whose statement differs from what its
 data prove), `recheck` returns that statement and the proven facts, and the ledger and the report quote them.
-Files are written atomically through `teleop_analysis.files`.
+Files are written atomically through `teleop_analysis.files`: indented JSON, or, for a name ending in ``.gz``
+(a long enclosure), compact canonical JSON compressed by gzip with no time stamp (the same document, the same bytes).
+`read` takes either, within the limits of the kernels' own readers.
 """
 
 from __future__ import annotations
 
 import copy
+import gzip
 import hashlib
 import json
 import threading
@@ -27,7 +30,7 @@ from pathlib import Path
 
 from .recheck import spectral
 from .claims import Outcome
-from .files import write_text
+from .files import write_bytes, write_text
 from .recheck import enclosure, frequency, lyapunov, two_port, windows
 
 __all__ = ["CHECKERS", "CertificateError", "Checked", "recheck", "read", "write", "recheck_command"]
@@ -154,11 +157,18 @@ def read(path: str | Path) -> dict:
 
     Notes
     -----
-    Certificates of eqs. (25)-(27) of Palafox & Spong; `recheck` checks what a document proves.
+    Certificates of eqs. (25)-(27) of Palafox & Spong; `recheck` checks what a document proves. A gzip file is read
+    by the enclosure kernel's reader (at most its ``MAX_BYTES`` decompressed), any other by the spectral kernel's
+    (at most its ``LIMITS["file_bytes"]``).
     """
     try:
-        doc = spectral.load(str(path))
-    except spectral.Rejected as exc:
+        with open(path, "rb") as fh:
+            compressed = fh.read(2) == b"\x1f\x8b"
+    except OSError as exc:
+        raise CertificateError(f"cannot read {path}: {exc.strerror or exc}") from None
+    try:
+        doc = enclosure.read(str(path)) if compressed else spectral.load(str(path))
+    except (spectral.Rejected, enclosure.Unusable) as exc:
         raise CertificateError(str(exc)) from None
     if not isinstance(doc, dict) or doc.get("format") not in CHECKERS:
         raise CertificateError(f"{path} is not a certificate of a known format (known: {', '.join(CHECKERS)})")
@@ -173,7 +183,7 @@ def write(doc: dict, path: str | Path) -> tuple[Path, Checked]:
     doc : dict
         A certificate document without a statement, or with the one its data prove.
     path : path-like
-        The file (its folder must exist).
+        The file (its folder must exist); a name ending in ``.gz`` is written compact and compressed.
 
     Returns
     -------
@@ -193,8 +203,11 @@ def write(doc: dict, path: str | Path) -> tuple[Path, Checked]:
     Certificates of eqs. (25)-(27) of Palafox & Spong (and any retarded linear system).
     """
     checked = recheck({k: v for k, v in doc.items() if k != "statement"})
-    text = json.dumps({**doc, "statement": checked.statement}, indent=1, sort_keys=True) + "\n"
-    return write_text(path, text, "certificate"), checked
+    full = {**doc, "statement": checked.statement}
+    if str(path).endswith(".gz"):
+        data = (json.dumps(full, sort_keys=True, separators=(",", ":")) + "\n").encode()
+        return write_bytes(path, gzip.compress(data, compresslevel=6, mtime=0), "certificate"), checked
+    return write_text(path, json.dumps(full, indent=1, sort_keys=True) + "\n", "certificate"), checked
 
 
 def recheck_command(fmt: str) -> str:

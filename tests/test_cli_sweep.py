@@ -107,11 +107,12 @@ PACKETS_SETS = ["--set", 'simulation.level="linear"', "--set", "simulation.horiz
 
 def test_an_estimate_with_its_caveat_does_not_say_the_tolerances_are_met(tmp_path, capsys):
     """Where the breakpoints set the mesh Richardson can lie far below the error (benchmarks/README.md: 200x and
-    more). A method without a partner on the same mesh (varying-lobatto) then has no verdict: neither simulate nor
-    sweep reads "met" from it, they say undecided and what would decide. varying-expo runs its partner (degree
-    q + 2 on the same mesh) and says so."""
-    lobatto = [*PACKETS_SETS, "--set", 'simulation.method="varying-lobatto"', "--set", "simulation.rtol=1e-3",
-               "--set", "simulation.atol=1e-3"]  # its estimate ~1e-4 m: "met" by the estimate alone
+    more). A method without a partner on the same mesh (varying-lobatto whose steps are split 16 times already)
+    then has no verdict: neither simulate nor sweep reads "met" from it, they say undecided and what would decide.
+    varying-expo runs its partner (degree q + 2 on the same mesh) and says so, and varying-lobatto by default its own
+    (every step split in two)."""
+    lobatto = [*PACKETS_SETS, "--set", 'simulation.method={name = "varying-lobatto", subdivide = 16}',
+               "--set", "simulation.rtol=1e-3", "--set", "simulation.atol=1e-3"]  # "met" by the estimate alone
     assert main(["simulate", *lobatto, "--out", str(tmp_path / "r.npz")]) == 0
     text = capsys.readouterr().out
     assert "atol 0.001 undecided (met by the estimate, which may lie far below the error here" in text
@@ -123,3 +124,7 @@ def test_an_estimate_with_its_caveat_does_not_say_the_tolerances_are_met(tmp_pat
     assert main(["simulate", *expo, "--out", str(tmp_path / "e.npz")]) == 0
     text = capsys.readouterr().out
     assert "so the estimate also takes the same mesh with degree = 8" in text and "undecided" not in text
+    split = [*PACKETS_SETS, "--set", 'simulation.method="varying-lobatto"']
+    assert main(["simulate", *split, "--out", str(tmp_path / "l.npz")]) == 0
+    text = capsys.readouterr().out
+    assert "every step split in two (subdivide = 2; order 4)" in text and "undecided" not in text

@@ -14,8 +14,9 @@ from pathlib import Path
 import pytest
 
 from teleop_analysis.recheck import enclosure as recheck
-from teleop_analysis.enclose.certificate import (linear_document, read_enclosure_certificate,
-                                                 write_enclosure_certificate)
+from teleop_analysis.certificates import read as read_certificate
+from teleop_analysis.certificates import write as write_certificate
+from teleop_analysis.enclose.certificate import linear_document
 from teleop_analysis.enclose.linear import enclose_linear
 from teleop_analysis.model.linear_network import linear_network_model
 from teleop_analysis.scenario.graph import paper_graph
@@ -53,8 +54,8 @@ def test_the_true_certificate_is_accepted_in_process_and_its_statement_is_derive
 
 
 def test_the_standalone_file_rechecks_a_gzip_certificate_outside_the_package(tmp_path, document):
-    path = write_enclosure_certificate(document, tmp_path / "cert.json.gz")
-    assert read_enclosure_certificate(path) == document
+    path, checked = write_certificate(document, tmp_path / "cert.json.gz")  # re-checked before it is written
+    assert read_certificate(path) == {**document, "statement": checked.statement}
     alone = tmp_path / "alone"
     alone.mkdir()
     shutil.copy(RECHECK, alone / "recheck.py")
@@ -65,8 +66,8 @@ def test_the_standalone_file_rechecks_a_gzip_certificate_outside_the_package(tmp
 
 
 def test_the_same_run_gives_the_same_bytes(tmp_path, document):
-    a = write_enclosure_certificate(document, tmp_path / "a.json.gz").read_bytes()
-    b = write_enclosure_certificate(document, tmp_path / "b.json.gz").read_bytes()
+    a = write_certificate(document, tmp_path / "a.json.gz")[0].read_bytes()
+    b = write_certificate(document, tmp_path / "b.json.gz")[0].read_bytes()
     assert a == b
 
 
@@ -133,7 +134,7 @@ def test_unusable_files_are_refused_before_any_arithmetic(document, change, matc
 
 
 def test_the_command_line_exit_status_says_accepted_rejected_or_unusable(tmp_path, document):
-    good = write_enclosure_certificate(document, tmp_path / "good.json")
+    good = write_certificate(document, tmp_path / "good.json")[0]
     bad = tmp_path / "bad.json"
     forged = copy.deepcopy(document)
     forged["steps"][4]["constant"][1] = "0"

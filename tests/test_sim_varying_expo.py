@@ -13,7 +13,7 @@ import pytest
 
 from teleop_analysis.scenario import (ExpressionDelay, Network, PacketLossChannel, TableDelay, TraceDelay,
                                       paper_graph)
-from teleop_analysis.sim import Settings, VaryingExpo, simulate
+from teleop_analysis.sim import Settings, Varying, VaryingExpo, VaryingLobatto, simulate
 from teleop_analysis.sim.exact_switching import linear_exact_switching
 from teleop_analysis.sim.inputs import initial_outputs
 
@@ -110,10 +110,17 @@ def test_where_breakpoints_set_the_mesh_the_estimate_takes_the_same_mesh_at_a_hi
     assert true / 3 <= res.info["error_estimate"] <= 3 * true, (true, res.info["error_estimate"])
     smooth = simulate(_net(SINE, 2), Settings(horizon=1.0, step=0.01, method="varying-expo"))
     assert "error_estimate_caveat" not in smooth.info and "error_estimate_mesh" not in smooth.info
-    # a method without a partner on the same mesh says so instead: its verdict is then undecided (cli.simulate)
+    # varying-lobatto (and varying) split every step of the mesh in two instead: order 4 there, so the run's error is
+    # (x - x_split) 16 / 15; within the same factor 3 of the true error (measured 4.5e-5 against 4.5e-5)
     lobatto = simulate(net, Settings(horizon=1.0, step=0.05, method="varying-lobatto"))
-    assert "breakpoints set most of the mesh" in lobatto.info["error_estimate_caveat"]
+    assert "subdivide = 2" in lobatto.info["error_estimate_mesh"] and "error_estimate_caveat" not in lobatto.info
+    true = max(float(np.abs(lobatto.outputs[k] - ref.outputs[k]).max()) for k in lobatto.nodes)
+    assert true / 3 <= lobatto.info["error_estimate"] <= 3 * true, (true, lobatto.info["error_estimate"])
+    # a method without a partner on the same mesh says so instead: its verdict is then undecided (cli.simulate)
+    alone = simulate(net, Settings(horizon=1.0, step=0.05, method=VaryingLobatto(subdivide=16)))
+    assert "breakpoints set most of the mesh" in alone.info["error_estimate_caveat"]
     assert VaryingExpo(degree=11).mesh_partner() is None and VaryingExpo(degree=6).mesh_partner().degree == 8
+    assert VaryingLobatto(subdivide=16).mesh_partner() is None and Varying().mesh_partner().subdivide == 2
 
 
 def test_the_weights_of_values_met_before_come_from_the_cache_and_equal_fresh_ones(monkeypatch):

@@ -110,7 +110,8 @@ Modules
   proves the first seconds of Sec. V (thin tubes, containing tight simulations and the runs from a box's
   corners, and refusing a step across a kink); the 100 s proof is not reached, because merging error symbols
   (needed to bound their number) brings the wrapping back (the module docstring has the measurements);
-- `certificate`: the step data as a file (``teleop-analysis/linear-enclosure``), every number exact text;
+- `certificate`: the step data as a document (``teleop-analysis/linear-enclosure``), every number exact text,
+  written like every certificate by `teleop_analysis.certificates.write` (re-checked first; gzip for ``.gz``);
 - `recheck`: the standalone re-checker of those files (python-flint and the standard library only), whose
   docstring is the specification: what a file proves, each premise, the argument, the limits.
 
@@ -135,14 +136,12 @@ References
    Comput. 66 (2017) 1281-1292.
 """
 
-from .certificate import (FORMAT_LINEAR, linear_document, read_enclosure_certificate,
-                          write_enclosure_certificate)
+from .certificate import FORMAT_LINEAR, linear_document
 from .comparison import Propagators, metzler_majorant, propagators
 from .linear import DEFAULT_PREC, EncloseError, LinearEnclosure, LinearStep, enclose_linear
 from .network import NetworkDDE, compile_network
 from .nonlinear import KinkError, NetworkEnclosure, NetworkStep, enclose_dde
 
 __all__ = ["DEFAULT_PREC", "EncloseError", "LinearEnclosure", "LinearStep", "enclose_linear", "Propagators",
-           "metzler_majorant", "propagators", "FORMAT_LINEAR", "linear_document", "write_enclosure_certificate",
-           "read_enclosure_certificate", "NetworkDDE", "compile_network", "KinkError", "NetworkEnclosure",
-           "NetworkStep", "enclose_dde"]
+           "metzler_majorant", "propagators", "FORMAT_LINEAR", "linear_document", "NetworkDDE", "compile_network",
+           "KinkError", "NetworkEnclosure", "NetworkStep", "enclose_dde"]

@@ -22,17 +22,12 @@ order 29, about 40 MB for the paper's network over 100 s, 15 MB compressed).
 
 from __future__ import annotations
 
-import gzip
-import json
-from pathlib import Path
 
 from flint import arb, ctx
 
-from ..files import write_bytes
 from .linear import LinearEnclosure
 
-__all__ = ["FORMAT_LINEAR", "VERSION", "linear_document", "write_enclosure_certificate", "read_enclosure_certificate",
-           "dyadic_text"]
+__all__ = ["FORMAT_LINEAR", "VERSION", "linear_document", "dyadic_text"]
 
 FORMAT_LINEAR = "teleop-analysis/linear-enclosure"
 VERSION = 1
@@ -103,47 +98,3 @@ def linear_document(enc: LinearEnclosure, description: str = "", parameters: dic
         "steps": steps,
         "final": final,
     }
-
-
-def write_enclosure_certificate(doc: dict, path: str | Path) -> Path:
-    """Write a certificate atomically, keys sorted (gzip-compressed if the name ends in ``.gz``).
-
-    Parameters
-    ----------
-    doc : dict
-        From `linear_document`.
-    path : str or Path
-        The file.
-
-    Returns
-    -------
-    Path
-
-    Raises
-    ------
-    teleop_analysis.files.OutputError
-        If the file cannot be written there (the message says why).
-    """
-    data = (json.dumps(doc, sort_keys=True, separators=(",", ":")) + "\n").encode()
-    if str(path).endswith(".gz"):
-        data = gzip.compress(data, compresslevel=6, mtime=0)
-    return write_bytes(path, data, what="certificate")
-
-
-def read_enclosure_certificate(path: str | Path) -> dict:
-    """Read a certificate written by `write_enclosure_certificate` (plain or ``.gz``).
-
-    Parameters
-    ----------
-    path : str or Path
-        The file.
-
-    Returns
-    -------
-    dict
-    """
-    raw = Path(path).read_bytes()
-    if raw[:2] == b"\x1f\x8b":
-        raw = gzip.decompress(raw)
-    return json.loads(raw)
-

@@ -502,8 +502,8 @@ def read(path):
                 raise Unusable(f"{path}: {size} bytes (limit {MAX_BYTES})")
             with open(path, "rb") as f:
                 raw = f.read()
-    except OSError as exc:
-        raise Unusable(f"{path}: {exc.strerror or exc}") from None
+    except (OSError, EOFError) as exc:  # a damaged gzip stream is an OSError or, cut short, an EOFError
+        raise Unusable(f"{path}: {getattr(exc, 'strerror', None) or exc}") from None
     if len(raw) > MAX_BYTES:
         raise Unusable(f"{path}: more than {MAX_BYTES} bytes decompressed")
     try:

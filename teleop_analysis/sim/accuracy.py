@@ -13,9 +13,11 @@ the method's least measured order (`Method.min_order`) where ``4 h`` is not allo
 round-off. (A method's order on a stiff network can be below its order on smooth problems: measured, the estimate
 follows it.) Where the run at ``2 h`` takes more than `SHARED_MESH` of the steps of the run at ``h`` (a packet
 channel's arrivals set the mesh), the error that does not shrink with ``h`` is invisible to Richardson: a method
-with a partner of higher order on the same mesh (`Method.mesh_partner`: ``varying-expo`` at degree ``q + 2``) then
-runs it too, and the larger of the two estimates is kept (``error_estimate_mesh`` says so); a method without one
-carries a caveat in ``Results.info`` (``error_estimate_caveat``), and its tolerance verdict is undecided. Where
+with a partner on that mesh (`Method.mesh_partner`: ``varying-expo`` at degree ``q + 2``, the error its difference;
+``varying`` and ``varying-lobatto`` with every step of the mesh split in two, the error ``(x - x_split) 2^p / (2^p -
+1)``) then runs it too, and the larger of the two estimates is kept (``error_estimate_mesh`` says so); a method
+without one carries a caveat in ``Results.info`` (``error_estimate_caveat``), and its tolerance verdict is
+undecided. Where
 ``2 h`` is not allowed (it does not divide a delay, is longer than the smallest one, or an explicit method is
 unstable at it) the partner is the run at ``h / 2``, and the
 estimate ``(x_h - x_{h/2}) 2^p / (2^p - 1)`` with the least order. The partners cost three quarters of a run (twice
@@ -193,14 +195,22 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
                 "shrinks with h (it can be far below the error: measured 200x on a packet channel at N = 30)")
         else:
             fine_r, rich_s = _common(attempt, richer)
-            diff = np.where(np.abs(fine_r - rich_s) < floor, floor, fine_r - rich_s)
+            mine = attempt.plan.method.options()
+            theirs = richer.plan.method.options()
+            changed = ", ".join(f"{k} = {v}" for k, v in theirs.items() if mine.get(k) != v)
+            if theirs.get("subdivide", 1) > mine.get("subdivide", 1):  # the same order on every step halved
+                p_low = attempt.plan.method.min_order
+                gain = 2.0 ** p_low / (2.0 ** p_low - 1.0)
+                what = f"every step split in two ({changed}; order {p_low}): (x - x_split) {gain:.4g}"
+            else:  # a higher order on the same mesh: its difference is the run's error
+                gain, what = 1.0, f"{changed} (higher order): max |x - x_richer|"
+            diff = (fine_r - rich_s) * gain
+            diff = np.where(np.abs(diff) < floor, floor, diff)
             est_r = float(np.max(np.abs(diff), initial=0.0))
             ratio_r = error_ratio(diff, rich_s, settings.rtol, settings.atol)
-            mine = attempt.plan.method.options()
-            changed = ", ".join(f"{k} = {v}" for k, v in richer.plan.method.options().items() if mine.get(k) != v)
             info["error_estimate_mesh"] = (
-                shared + f"of the mesh, so the estimate also takes the same mesh with {changed} (higher order): "
-                f"max |x - x_richer| = {est_r:.2g}, and the larger of the two is kept")
+                shared + f"of the mesh, so the estimate also takes the same mesh with {what} = {est_r:.2g}, and "
+                "the larger of the two is kept")
             info["error_estimate"], info["error_ratio"] = max(est, est_r), max(ratio, ratio_r)
             info["tolerance_met"] = bool(info["error_ratio"] <= 1.0)
             info["error_estimate_seconds"] = time.perf_counter() - t0

@@ -30,6 +30,7 @@ constant delays that ``h`` divides, the mesh is the uniform grid and the numbers
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -131,6 +132,10 @@ class Varying(Method):
         change faster than time (``|1 - T'| > 1``) the layers of the propagated breakpoints decay slowly from one
         propagation to the next, so grading them costs as many steps as it saves (measured on the benchmark's
         network).
+    subdivide : int
+        Every step of the mesh (breakpoints, grading and all) split into this many equal steps (1 to 16; default
+        1). The error estimate's partner where the breakpoints set the mesh (`mesh_partner`): there no other step
+        changes the mesh, but this does, everywhere.
 
     Notes
     -----
@@ -141,6 +146,7 @@ class Varying(Method):
     breakpoint_order: int = 4
     max_breakpoints: int = 2_000_000
     grading: float = 1.0
+    subdivide: int = 1
 
     first_step: ClassVar[float] = 0.01  # s, with no step given
     name: ClassVar[str] = "varying"
@@ -154,13 +160,30 @@ class Varying(Method):
     tolerance_floor: ClassVar[float] = 1e-11
 
     def __post_init__(self) -> None:
-        for name, lo, hi in (("breakpoint_order", 1, 16), ("max_breakpoints", 1, 10**9)):
+        for name, lo, hi in (("breakpoint_order", 1, 16), ("max_breakpoints", 1, 10**9), ("subdivide", 1, 16)):
             v = getattr(self, name)
             if not (is_integer(v) and lo <= v <= hi):
                 raise ValueError(f"varying.{name} must be an integer from {lo} to {hi}, got {v!r}")
         g = self.grading
         if not (is_finite_number(g) and g >= 0):
             raise ValueError(f"varying.grading must be a finite number >= 0 (0: no grading), got {g!r}")
+
+    def mesh_partner(self) -> "Varying | None":
+        """The same method with every step of its mesh split in two (`subdivide` doubled, at most 16).
+
+        Returns
+        -------
+        Varying or None
+            None at ``subdivide > 8``.
+
+        Notes
+        -----
+        Where a packet channel's arrivals set the mesh of eqs. (25)-(27) of Palafox & Spong (or the unicycle
+        network), the runs at ``h`` and ``2 h`` share most of their steps and Richardson sees only the error of the
+        few they do not; split, every step is halved, so the run's error is ``(x - x_split) 2^p / (2^p - 1)``
+        (`teleop_analysis.sim.accuracy`, with the least order ``p``).
+        """
+        return dataclasses.replace(self, subdivide=2 * self.subdivide) if 2 * self.subdivide <= 16 else None
 
     def graded_around(self, points: np.ndarray, orders: np.ndarray) -> np.ndarray:
         """The breakpoints the mesh is graded around (here ``t = 0`` only; see `grading`).
@@ -254,6 +277,10 @@ class Varying(Method):
             info["graded_points"] = int(extra.size)
             points = np.concatenate([points, extra])
         t = vm.mesh(h, n_base, points)
+        if self.subdivide > 1:  # every step split into equal parts (the estimate's partner on this mesh)
+            parts = np.arange(self.subdivide) / self.subdivide
+            t = np.append((t[:-1, None] + np.diff(t)[:, None] * parts[None, :]).ravel(), t[-1])
+            info["subdivide"] = self.subdivide
         groups = _groups(model)
         floor = vm.smallest_allowed(h)
         largest = 64 * len(t)
