@@ -46,7 +46,7 @@ from ..scenario.system import LinearDelaySystem, exact_rational
 from ..model.linear_network import coordinate_system_name
 from .assembly import MAX_EXACT_STATES, exact_matrices, exact_system, graph_links, stamp_functions
 
-__all__ = ["ReductionStep", "Reduction", "twin_groups", "leaf_groups", "reduce_identical",
+__all__ = ["ReductionStep", "Reduction", "twin_groups", "leaf_groups", "reduce_identical", "reduce_graph",
            "interchangeable_classes"]
 
 
@@ -239,12 +239,37 @@ def reduce_identical(obj: LinearDelaySystem | Graph) -> Reduction:
     ``r1..rN`` with N - 1 roots ``-K``, a 3-state reduced system (master, formation, robots' sum).
     """
     if isinstance(obj, Graph):
-        system, steps = _leaf_pass(obj)
-    elif isinstance(obj, LinearDelaySystem):
-        obj = system = obj.merged()
-        steps = []
-    else:
+        return reduce_graph(obj, leaf_groups(obj))
+    if not isinstance(obj, LinearDelaySystem):
         raise TypeError(f"cannot reduce a {type(obj).__name__}: give a LinearDelaySystem or a Graph")
+    obj = obj.merged()
+    return _passes(obj, obj, [])
+
+
+def reduce_graph(graph: Graph, found: list) -> Reduction:
+    """`reduce_identical` of a graph whose `leaf_groups` are `found` (computed once by a caller that needs them).
+
+    Parameters
+    ----------
+    graph : Graph
+        Constant delays.
+    found : list
+        ``leaf_groups(graph)``.
+
+    Returns
+    -------
+    Reduction
+
+    Notes
+    -----
+    The identical robots of eqs. (25)-(27) of Palafox & Spong, split off from the graph's links.
+    """
+    system, steps = _leaf_pass(graph, found)
+    return _passes(graph, system, steps)
+
+
+def _passes(source, system: LinearDelaySystem, steps: list) -> Reduction:
+    """Twin passes on `system` after `steps`, until none is left."""
     while True:
         found = twin_groups(system)
         if not found:
@@ -252,7 +277,7 @@ def reduce_identical(obj: LinearDelaySystem | Graph) -> Reduction:
         groups = tuple(g for g, _ in found)
         steps.append(ReductionStep(groups, tuple(r for _, r in found)))
         system = _reduce(system, groups)
-    return Reduction(obj, system, tuple(steps))
+    return Reduction(source, system, tuple(steps))
 
 
 def interchangeable_classes(system: LinearDelaySystem) -> list[list[int]]:
@@ -301,10 +326,9 @@ def interchangeable_classes(system: LinearDelaySystem) -> list[list[int]]:
     return classes
 
 
-def _leaf_pass(graph: Graph) -> tuple[LinearDelaySystem, list[ReductionStep]]:
-    """The first pass from the graph: the reduced system of its leaf groups (the kept nodes' links, exactly), or
-    the full system when it has none."""
-    found = leaf_groups(graph)
+def _leaf_pass(graph: Graph, found: list) -> tuple[LinearDelaySystem, list[ReductionStep]]:
+    """The first pass from the graph: the reduced system of its leaf groups `found` (the kept nodes' links,
+    exactly), or the full system when it has none."""
     if not found:
         return exact_system(graph), []
     names = graph.names
@@ -319,9 +343,17 @@ def _leaf_pass(graph: Graph) -> tuple[LinearDelaySystem, list[ReductionStep]]:
     # Q M W: a kept row reads the kept columns (a hub reads a group's representative once, but every robot of the
     # group adds to its own rate); a representative's row is its group's sum, whose n_g equal links to the hub add
     # up, while its own rate stays one robot's (Q M W keeps the representative's column only)
-    links = [(idx[t], idx.get(f), exact_rational(g, "gain"), exact_rational(d, "delay"))
+    exact: dict = {}  # each distinct number converted once (10^5 robots share a few)
+
+    def rational(v, what):
+        key = (what, v)
+        if key not in exact:
+            exact[key] = exact_rational(v, what)
+        return exact[key]
+
+    links = [(idx[t], idx.get(f), rational(g, "gain"), rational(d, "delay"))
              for t, f, g, d in zip(to, frm, gains, delays) if t in idx]
-    a0, by_delay = exact_matrices(len(kept), links, [exact_rational(anchors[k], "anchor") for k in kept])
+    a0, by_delay = exact_matrices(len(kept), links, [rational(anchors[k], "anchor") for k in kept])
     for a, k in enumerate(kept):
         scale = len(rows_of.get(k, (k,)))
         if scale > 1:

@@ -27,7 +27,7 @@ from ..scenario.errors import GraphAssumptionError
 from ..scenario.graph import Graph
 from ..scenario.system import LinearDelaySystem, exact_rational
 from .assembly import MAX_EXACT_STATES, exact_matrices, exact_system, linear_matrices
-from .reduction import Reduction, leaf_groups, reduce_identical
+from .reduction import Reduction, leaf_groups, reduce_graph
 
 __all__ = [
     "Spectrum",
@@ -353,8 +353,9 @@ def _float_view(system, delay_scale: float = 1.0, reduce: bool = True) -> _Float
     if isinstance(system, Graph):
         if reduce:
             _check_connected(system)
-            if leaf_groups(system):
-                return _float_view(reduce_identical(system), delay_scale)
+            found = leaf_groups(system)
+            if found:
+                return _float_view(reduce_graph(system, found), delay_scale)
         a0, delayed = linear_matrices(system)
         return _FloatSystem(a0, tuple((t * delay_scale, m) for t, m in delayed), tuple(system.names))
     raise TypeError(f"expected a LinearDelaySystem, a Reduction or a Graph, got {type(system).__name__}")
