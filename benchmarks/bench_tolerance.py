@@ -172,10 +172,10 @@ def bench(n, name, targets, jitc_limit, steps, jitc=True):
     check = simulate(net, Settings(horizon=T_END, step=0.00125, method="varying", save_every=40)) if n <= 30 else None
     rk4 = (float(np.abs(np.stack([check.outputs[k] for k in check.nodes], 1).reshape(len(check.times), -1)
                         - ref).max()) if check is not None else float("nan"))
+    against = (f"varying (RK4) at 1.25 ms differs by {rk4:.1e} (its estimate {check.info['error_estimate']:.1e})"
+               if check is not None else "no RK4 check (explicit RK4 is unstable at 1.25 ms above N = 30)")
     print(f"\nN = {n}, delay {name} ({delay.describe()}): reference varying-expo h = {steps[-1] / 4:g} s, its estimate "
-          f"{ref_info['error_estimate']:.1e}; varying (RK4) at 1.25 ms differs by {rk4:.1e} (its estimate "
-          f"{check.info['error_estimate'] if check is not None else float('nan'):.1e}); "
-          f"{time.perf_counter() - t0:.1f} s")
+          f"{ref_info['error_estimate']:.1e}; {against}; {time.perf_counter() - t0:.1f} s")
     times = np.arange(0, T_END + 1e-9, SAMPLE)
     rows = []
     for h in steps:
