@@ -45,16 +45,25 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
+import casadi as ca
 import numpy as np
 
+from .._version import __version__
+from ..engines import Chunk, EngineError, Job, resolve_engine
+from ..files import atomic_path
+from ..model.dde import network_model
 from ..scenario.channels import delay_kind
 from ..scenario.errors import ScenarioError
 from ..scenario.graph import Edge, Graph
-from ..scenario.loader import (DEFAULT_SCENARIO, apply_overrides, network_from_dict, parse_overrides, parse_toml,
-                               read_scenario_text)
+from ..scenario.loader import (DEFAULT_SCENARIO, apply_overrides, files_base, network_from_dict, parse_overrides,
+                               parse_toml, read_scenario_text)
 from ..scenario.network import Network
-from .grid import available_memory, check_step, choose_step, divides, size_text
+from .build import build_plan
+from .checkpoint import Checkpoint
+from .grid import available_memory, check_step, choose_step, divides, generate, make_grid, size_text
 from .inputs import network_state
+from .methods import require
+from .methods.uniform import jit_options
 from .metrics import MetricContext, Trajectory, resolve_metric
 from .settings import Settings
 from .study_grid import GridAxis, parse_grid, reaches_into_delay, typed_value
@@ -143,8 +152,6 @@ class StudyPlan:
     def fingerprint(self) -> str:
         """A hash of everything that makes the numbers (scenario, overrides, grid, metrics, what each chunk keeps,
         chunking, version)."""
-        from .._version import __version__
-
         blob = json.dumps({"scenario": self.text, "overrides": list(self.overrides),
                            "axes": [[a.key, list(a.values)] for a in self.axes], "metrics": list(self.metrics),
                            "records": list(self.records), "chunk": self.chunk, "version": __version__},
@@ -323,9 +330,6 @@ def run_study(plan: StudyPlan, engine=None, out: str | Path | None = None, progr
     -----
     Runs the method of steps for eqs. (25)-(27) of Palafox & Spong (or its unicycle network) at every point.
     """
-    from ..engines import EngineError, resolve_engine
-    from .checkpoint import Checkpoint
-
     eng = resolve_engine(engine)
     n_metrics = len(plan.records)
     values = np.full((plan.n_points, n_metrics), np.nan)
@@ -401,8 +405,6 @@ def write_dataset(ds, path: str | Path) -> Path:
     -----
     Results of sweeps of eqs. (25)-(27) of Palafox & Spong; ``xarray.open_dataset(path)`` reads them back.
     """
-    from ..files import atomic_path
-
     with atomic_path(path, "results file") as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
     return Path(path)
@@ -413,8 +415,6 @@ def write_dataset(ds, path: str | Path) -> Path:
 
 def _files_base(scenario) -> Path | None:
     """The folder a scenario's file names (a delay trace) are read from: the scenario's own (as for `simulate`)."""
-    from ..scenario.loader import files_base
-
     return files_base(scenario)
 
 
@@ -636,9 +636,6 @@ def _time_scalable(net: Network, settings: Settings) -> bool:
         return False
     if net.obstacles and settings.level != "linear" and net.potential.enabled:
         return False
-    from ..model.dde import network_model
-    from .grid import generate, make_grid
-
     model = network_model(net, settings.level)
     grid = make_grid(model, settings.replace(choose_step=True, save_every=1))  # any grid: f is the same rhs
     f = generate(model, grid).f
@@ -666,8 +663,6 @@ def _check_group(g: _Group, metrics) -> None:
     for m in metrics:
         resolve_metric(m).check(ctx)
     if any(resolve_metric(m).simulates for m in metrics):
-        from .methods import require
-
         method = g.settings.method
         if hasattr(method, "batchable"):
             require(method, "vary_gains", "to sweep")
@@ -749,12 +744,6 @@ def _job(plan: StudyPlan, g: _Group):
     """The engine's job for group `g`, and a function making its chunks from point indices."""
     if isinstance(g, PointRuns):
         return point_job(plan, g)
-    import casadi as ca
-
-    from ..engines import Chunk, Job
-    from ..model.dde import network_model
-    from .build import build_plan
-
     graph_metric = any(not resolve_metric(m).simulates for m in plan.metrics)
     simulate = any(resolve_metric(m).simulates for m in plan.metrics)
     n_dirs = len(_directions(g.network.graph))
@@ -785,8 +774,6 @@ def _job(plan: StudyPlan, g: _Group):
             f"{forms[0]}.phi" in model.state_labels
         if heading:
             rows.append(states[model.state_labels.index(f"{forms[0]}.phi"), :])
-        from .methods.uniform import jit_options
-
         fun = ca.Function("point", [x0, p, *extra], [ca.vertcat(*rows)], jit_options(g.settings))
         context = _context(g.network, g.settings, sp)
         post = _Post(plan.metrics, context, heading, sp.h, structure, plan.settings.horizon)
@@ -811,8 +798,6 @@ def _dataset(plan: StudyPlan, values, final, engine):
     import importlib.metadata as md
 
     import xarray as xr
-
-    from .._version import __version__
 
     coords = {a.key: (a.key, np.array(a.values)) for a in plan.axes}
     dims = tuple(a.key for a in plan.axes)

@@ -46,15 +46,21 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from ..engines import Chunk, Job
+from ..model.dde import network_model
 from ..scenario.channels import Channel
-from .delay_signal import delay_signal
 from ..scenario.errors import ScenarioError
 from ..scenario.graph import Edge, Graph
 from ..scenario.network import Network
 from ..spectrum.assembly import node_rates
+from .delay_signal import delay_signal
 from .errors import SimulationDivergedError
+from .grid import make_grid, stiffness_rate
 from .inputs import network_state
+from .methods import (METHODS, Auto, delay_kinds_of, require, require_delay_kinds, require_tolerance,
+                      stable_methods)
 from .metrics import MetricContext, Trajectory, resolve_metric
+from .run import simulate
 from .settings import Settings
 
 __all__ = ["PointRuns", "plan_points", "point_job", "chunk_size", "accuracy_variables", "ACCURACY_RECORDS",
@@ -228,8 +234,6 @@ def point_job(plan, runs: PointRuns):
     -----
     Runs eqs. (25)-(27) of Palafox & Spong (or its unicycle network) at every point.
     """
-    from ..engines import Chunk, Job
-
     job = Job(None, post=_PointPost(tuple(plan.metrics)), name="points")
 
     def make(index, pts):
@@ -281,8 +285,6 @@ def accuracy_variables(columns: np.ndarray, dims: tuple, shape: tuple) -> dict:
     -----
     The accuracy of each run of eqs. (25)-(27) of Palafox & Spong (`teleop_analysis.sim.accuracy`).
     """
-    from .methods import METHODS
-
     names = np.array(list(METHODS), dtype=object)
     est, ratio, step, method, caveat = (columns[:, k] for k in range(len(ACCURACY_RECORDS)))
     return {
@@ -312,9 +314,6 @@ class _PointPost:
     metrics: tuple
 
     def __call__(self, chunk, outputs):
-        from .methods import METHODS
-        from .run import simulate
-
         data = chunk.data
         names = list(METHODS)
         vals = np.full((chunk.n, len(self.metrics) + len(ACCURACY_RECORDS)), np.nan)
@@ -402,10 +401,6 @@ def _validate_channels(net: Network, settings: Settings, where: str) -> None:
 def _check_group(net: Network, settings: Settings, members, gains, states, own, metrics, where: str):
     """The group's settings with the method resolved, why, and its model's gains mask: every check `simulate` makes
     before running, at the group's fastest point (`net`, whose gains are `own`), and every metric's."""
-    from ..model.dde import network_model
-    from .grid import make_grid, stiffness_rate
-    from .methods import (Auto, delay_kinds_of, require, require_delay_kinds, require_tolerance,
-                          stable_methods)
 
     try:
         model = network_model(net, settings.level)
