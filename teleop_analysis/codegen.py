@@ -18,8 +18,9 @@ from typing import Callable, Mapping, Sequence
 import casadi as ca
 import numpy as np
 import sympy as sp
+from flint import arb, ctx, fmpq
 
-from .model.potential import SafeGradientFunction
+from .model.potential import SafeGradientFunction, explicit
 
 __all__ = ["to_casadi", "casadi_function", "numpy_function", "rk4_step", "UnsupportedExpressionError",
            "BallProgram", "BranchUndecided", "ball_program", "exact_number_text"]
@@ -381,7 +382,6 @@ class BallProgram:
                 "outputs": list(self.outputs)}
 
     def _constant(self, text: str):
-        from flint import arb, ctx, fmpq
 
         key = (text, ctx.prec)
         if key not in self._constants:
@@ -447,7 +447,6 @@ class BallProgram:
         -------
         (list, dict)
         """
-        from flint import arb
 
         if len(values) != len(self.inputs):
             raise ValueError(f"{self.name}: {len(values)} inputs given, {len(self.inputs)} expected")
@@ -520,7 +519,6 @@ def _power(x, k: int):
 
 
 def _union(a, b):
-    from flint import arb
 
     if not isinstance(a, arb) or not isinstance(b, arb):  # a test is decided for series before they are run
         raise ValueError("an undecided branch has no single series")
@@ -591,7 +589,6 @@ def ball_program(name: str, inputs: Sequence[sp.Symbol], outputs: Sequence[sp.Ex
     >>> float(prog([arb(3)])[0])
     10.0
     """
-    from .model.potential import explicit
 
     inputs = tuple(inputs)
     exprs = [explicit(sp.sympify(e)) for e in outputs]

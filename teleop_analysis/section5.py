@@ -16,7 +16,6 @@ introduced due to (17)"), so that the ledger (`derivations/section5.py`) and the
 from __future__ import annotations
 
 import dataclasses
-
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -24,14 +23,17 @@ from typing import Sequence
 
 import numpy as np
 
-from .sim.results import cached_results
+from .codegen import numpy_function
+from .model.formation import formation_model
+from .model.symbols import l_i, phi0_i, phi_f, x_fd, y_fd
 from .scenario.channels import Channel
 from .scenario.errors import ScenarioError
 from .scenario.loader import load_network, network_from_text
 from .scenario.network import Network
-from .sim.delay_signal import delay_signal
 from .sim import Results, Settings, simulate
+from .sim.delay_signal import delay_signal
 from .sim.inputs import signal_values
+from .sim.results import cached_results
 
 __all__ = [
     "Section5Run",
@@ -527,8 +529,5 @@ def _around(mask: np.ndarray, i: int) -> tuple[int, int]:
 @lru_cache(maxsize=1)
 def _setpoint():
     """Robot i's set point (15)-(16) as a vectorised numpy function, generated from the sympy formation model."""
-    from .codegen import numpy_function
-    from .model.formation import formation_model
-    from .model.symbols import l_i, phi0_i, phi_f, x_fd, y_fd
 
     return numpy_function([x_fd, y_fd, phi_f, l_i, phi0_i], formation_model().setpoint)

@@ -31,10 +31,10 @@ from .cache import fingerprint
 from .scenario.channels import Channel, ExpressionDelay, PacketLossChannel, TableDelay, TraceDelay
 from .scenario.graph import paper_graph
 from .scenario.loader import DEFAULT_SCENARIO
-from .sim.delay_signal import delay_signal
 from .scenario.network import Network
-from .section5 import Section5Run, free_motion, metrics, paper_run, shared_run
+from .section5 import Section5Run, free_motion, metrics, paper_run, robot_errors, shared_run
 from .sim import Results, Settings, simulate
+from .sim.delay_signal import delay_signal
 from .sim.results import cached_results
 from .sim.study import parse_grid, plan_study, run_study
 
@@ -282,7 +282,6 @@ def section5_table(variants=("constant", "loss", "bursty")) -> dict:
         Per variant: the metrics of Sec. V of Palafox & Spong, and ``final_robot_error`` (m, the largest robot
         error of eq. (31) at the end).
     """
-    from .section5 import robot_errors
 
     out = {}
     for v in variants:

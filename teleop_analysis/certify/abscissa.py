@@ -23,11 +23,13 @@ from fractions import Fraction
 from typing import Any, Sequence
 
 from ..claims import Decision, Outcome, ProofMethod, sign_decision
+from ..scenario.system import exact_rational
+from ..spectrum import rightmost_roots
+from ..spectrum.reduction import Reduction, reduce_identical
 from .balls import DEFAULT_PREC, decimal_down, decimal_up, exact_text, precision
 from .chi import as_delay_system, characteristic_function
 from .enclosure import EnclosureError, RootEnclosure, enclose_root
 from .exclusion import ExclusionError, Winding, count_roots
-from ..spectrum.reduction import Reduction, reduce_identical
 
 __all__ = ["CertificationError", "AbscissaCertificate", "certify_abscissa", "float_roots", "choose_alpha"]
 
@@ -140,7 +142,6 @@ def float_roots(system, n_roots: int = 8, order: int | None = None) -> list[comp
     -----
     The characteristic roots of eqs. (25)-(27) of Palafox & Spong, not certified.
     """
-    from ..spectrum import rightmost_roots
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -251,7 +252,6 @@ def certify_abscissa(obj: Any, n_roots: int = 8, groups: int = 1, alpha: Any = N
     if alpha is None:
         alpha, kept = choose_alpha(proposed, groups)
     else:
-        from ..scenario.system import exact_rational
 
         alpha = exact_rational(alpha, "alpha")
         kept = [r for r in proposed if r.real > alpha and r.imag >= -1e-12 * (1 + abs(r))]

@@ -29,7 +29,10 @@ from typing import Any, Callable, Iterator
 import sympy as sp
 from flint import acb, acb_mat, arb, ctx
 
+from ..model.linear_network import LinearNetworkModel
+from ..scenario.graph import Graph
 from ..scenario.system import LinearDelaySystem, exact_rational, system_from_mapping
+from ..spectrum.assembly import exact_system
 from .balls import arb_of
 
 __all__ = ["QUASI_POLYNOMIAL_MAX_STATES", "QuasiPolynomial", "DeterminantFunction", "characteristic_function",
@@ -553,8 +556,6 @@ def as_delay_system(obj: Any) -> LinearDelaySystem:
     TypeError
         For anything else.
     """
-    from ..model.linear_network import LinearNetworkModel
-    from ..scenario.graph import Graph
 
     if isinstance(obj, LinearDelaySystem):
         return obj.merged()
@@ -571,7 +572,6 @@ def as_delay_system(obj: Any) -> LinearDelaySystem:
 @lru_cache(maxsize=64)
 def _graph_system(graph) -> LinearDelaySystem:
     """One coordinate of (25)-(27) on `graph` at its numbers, exactly (the model's stamps on rationals)."""
-    from ..spectrum.assembly import exact_system
 
     graph.require_constant("a characteristic function (and so a certificate)")
     return exact_system(graph)

@@ -29,7 +29,7 @@ from typing import Callable, Iterator
 
 from flint import acb, arb
 
-from .balls import acb_of, arb_of, decimal_up, disc_radius, upper_fraction
+from .balls import acb_of, arb_of, decimal_up, disc_radius, exact_text, upper_fraction
 
 __all__ = ["SECTOR", "LINE_MARGIN", "MAX_DEPTH", "MAX_PIECES", "ExclusionError", "Edge", "Winding",
            "LineExclusion", "search_radius", "count_roots", "exclude_line", "tree_leaves"]
@@ -79,7 +79,6 @@ class Edge:
 
     def as_dict(self) -> dict:
         """Plain data: the ends as exact text, and the tree."""
-        from .balls import exact_text
 
         return {"start": [exact_text(v) for v in self.start], "end": [exact_text(v) for v in self.end],
                 "tree": self.tree}
@@ -116,7 +115,6 @@ class Winding:
 
     def as_dict(self) -> dict:
         """Plain data for a certificate."""
-        from .balls import exact_text
 
         return {"alpha": exact_text(self.alpha), "rho": exact_text(self.rho),
                 "modulus_bound": exact_text(self.modulus_bound), "count": self.count,
@@ -146,7 +144,6 @@ class LineExclusion:
 
     def as_dict(self) -> dict:
         """Plain data for a certificate."""
-        from .balls import exact_text
 
         return {"u": exact_text(self.u), "rho": exact_text(self.rho), "modulus_bound": exact_text(self.modulus_bound),
                 "tree": self.edge.tree}

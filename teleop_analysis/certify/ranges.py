@@ -29,12 +29,13 @@ from fractions import Fraction
 from typing import Any, Callable, Sequence
 
 from ..claims import Decision, Outcome, ProofMethod
+from ..scenario.graph import Edge, Graph
 from ..scenario.system import LinearDelaySystem, exact_rational
+from ..spectrum.reduction import Reduction, reduce_identical
 from .abscissa import float_roots
 from .balls import DEFAULT_PREC, acb_of, arb_of, decimal_down, decimal_up, exact_text, precision
 from .chi import as_delay_system, characteristic_function
 from .exclusion import ExclusionError, LineExclusion, Winding, count_roots, exclude_line, search_radius
-from ..spectrum.reduction import Reduction, reduce_identical
 
 __all__ = ["MAX_SPLITS", "RangeCell", "RangeCertificate", "certify_delay_range", "ChartCell", "certified_chart",
            "unit_delay_family"]
@@ -428,7 +429,6 @@ def unit_delay_family(obj, where: str = "a delay range"):
     -----
     For eqs. (25)-(27) of Palafox & Spong with one delay T on every link (Fig. 4).
     """
-    from ..scenario.graph import Edge, Graph
 
     if isinstance(obj, Graph):
         delays = {e.delay for e in obj.edges} | {e.delay_ba for e in obj.edges}

@@ -17,11 +17,13 @@ pipe (``stability | head -1``) ends quietly with 141.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import Sequence
 
-from . import certify, figures, frequency, lk_certificate, report, simulate, stability, sweep, verify, windows
-from . import two_port
+from .._version import __version__
+from ..files import os_reason
+from . import certify, figures, frequency, lk_certificate, report, simulate, stability, sweep, two_port, verify, windows
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -32,7 +34,6 @@ COMMANDS = (verify, report, simulate, figures, stability, certify, lk_certificat
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand of `COMMANDS`."""
-    from .._version import __version__
 
     parser = argparse.ArgumentParser(
         prog="teleop-analysis",
@@ -80,7 +81,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"teleop-analysis {args.command}: error: {message}", file=sys.stderr)
         return 2
     except OSError as exc:  # a file-system fault no reader or writer above turned into words of its own
-        from ..files import os_reason
 
         where = f" ({_short(exc.filename)})" if exc.filename else ""
         print(f"teleop-analysis {args.command}: error: {os_reason(exc)}{where}", file=sys.stderr)
@@ -92,7 +92,6 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _silence_stdout() -> None:
-    import os
 
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)

@@ -7,6 +7,8 @@ import argparse
 import time
 from pathlib import Path
 
+import numpy as np
+
 from ._runs import DEFAULT_RUN, free_path
 
 __all__ = ["add_parser", "DEFAULT_FIGURES"]
@@ -46,7 +48,6 @@ def check_drawable(results, path) -> None:
     ValueError
         Naming the file and what is wrong with it.
     """
-    import numpy as np
 
     if results.level != "unicycle":
         raise ValueError(f"run file {path} is a run of the {results.level} level; Figs. 5-8 draw the unicycle "

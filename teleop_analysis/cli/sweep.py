@@ -18,6 +18,8 @@ import sys
 import time
 from pathlib import Path
 
+from ..files import check_output_path
+
 __all__ = ["add_parser"]
 
 
@@ -83,7 +85,6 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError("--timeout bounds the wait for a Dask cluster: use it with --engine dask")
         options = {"threads": args.threads}
     from ..engines import resolve_engine
-    from ..files import check_output_path
 
     engine = resolve_engine(args.engine, **options)
     engine.check()  # a cluster that does not answer fails now, not after planning

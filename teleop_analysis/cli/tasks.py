@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import importlib
 import multiprocessing
 import os
 import time
@@ -68,7 +69,6 @@ def claims_tasks(modules: list[str]) -> list[tuple]:
     -------
     list of tuple
     """
-    import importlib
 
     readers = [m for m in modules if RUNS_NAME in getattr(importlib.import_module(m), "READS", ())]
     return [("claims", m) for m in modules if m not in readers] + [("claims", m, [RUNS]) for m in readers]
@@ -329,7 +329,6 @@ def run_task(kind: str, name: str, out: str, kernel: str = "auto"):
         paper_run(), paper_run(free=True)
         section5_runs("loss"), section5_runs("bursty")  # the ledger, two figures and notebook 10 show them
     elif kind == "claims":
-        import importlib
 
         from ..derivations import claims_of, write_certificates
 

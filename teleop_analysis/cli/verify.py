@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from . import tasks
+
 __all__ = ["add_parser", "DEFAULT_OUT"]
 
 DEFAULT_OUT = Path("build/report")
@@ -59,7 +61,6 @@ def _whole_ledger(out: Path, jobs: int):
     from ..claims import Ledger
     from ..derivations import modules
     from ..report import check_outdir
-    from . import tasks
 
     out = check_outdir(out, create=True)  # before the ledger's seconds of work
     names = [m.__name__ for m in modules()]

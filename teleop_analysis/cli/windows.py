@@ -19,6 +19,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..files import OutputError
 from .frequency import add_target_arguments
 
 __all__ = ["add_parser"]
@@ -112,7 +113,6 @@ def recheck_command(fmt: str) -> str:
 def _write(result, folder: Path) -> list:
     """Write the windows' certificates into `folder` (each re-checked first); return ``[(path, Checked)]``."""
     from ..certificates import write
-    from ..files import OutputError
     from ..frequency.certificate import windows_documents
 
     try:

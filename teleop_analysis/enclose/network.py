@@ -27,6 +27,7 @@ from flint import arb, arb_series, fmpq
 
 from ..codegen import BallProgram, ball_program
 from ..model.dde import network_model
+from ..model.potential import explicit
 from ..scenario.channels import Channel
 from ..scenario.network import Network
 
@@ -184,7 +185,6 @@ def _compile(network: Network, level: str) -> NetworkDDE:
         delayed.append((str(c), x.index(src), exact(delay)))
     e = list(model.exogenous)
     inputs = x + copies + e
-    from ..model.potential import explicit
 
     written = explicit(rhs)
     jac = written.jacobian(x + copies)

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import logging
 import re
+import threading
 import time
 import uuid
 import warnings
@@ -288,7 +289,6 @@ class DaskEngine(Engine):
 
 def _ignore_sigint():
     import signal
-    import threading
 
     if threading.current_thread() is not threading.main_thread():
         return None  # pragma: no cover - signals are the main thread's

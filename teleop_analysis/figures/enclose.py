@@ -6,6 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..enclose import paper
+from ..scenario.graph import paper_graph
 from . import COLUMN_WIDTH, FigureSpec, styled
 
 __all__ = ["ORDER", "figures", "draw_linear_widths", "draw_sec5_start"]
@@ -41,7 +42,6 @@ def draw_linear_widths():
     """The linear enclosure's width in time, and the box's radius against the exact worst-start response."""
     data = paper.linear_paper()
     t = data["times"]
-    from ..scenario.graph import paper_graph
     from ..sim.exact import linear_exact
 
     times, resp = linear_exact(paper_graph(3, 10.0, 0.5), np.full(5, float(paper.BOX_POSITION)), 10.0,

@@ -11,6 +11,7 @@ from ..frequency import paper
 from ..frequency.channels import channel_system
 from ..frequency.response import frequency_response
 from ..frequency.two_port import environment_stiffness, two_port
+from ..scenario.graph import paper_graph
 from . import COLUMN_WIDTH, FigureSpec, styled
 
 __all__ = ["ORDER", "figures", "draw_singular_values", "draw_windows", "draw_two_port"]
@@ -98,7 +99,6 @@ def paper_graph_at(delay: float):
     -------
     Graph
     """
-    from ..scenario.graph import paper_graph
 
     return paper_graph(3, 10.0, delay)
 

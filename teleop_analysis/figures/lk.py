@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Patch
 
 from ..lk.literature import PUBLISHED
-from ..lk.studies import (CLASSIC_FAMILIES, SELF_FAMILIES, classic_bounds, classic_margin, decay_rates,
-                          self_terms_bounds)
+from ..lk.studies import CLASSIC_FAMILIES, SELF_FAMILIES, classic_bounds, classic_margin, decay_rates, self_terms_bounds
 from . import COLUMN_WIDTH, FigureSpec, styled
 
 __all__ = ["ORDER", "figures", "draw_classic_hierarchy", "draw_self_terms", "draw_decay_vs_delay"]
@@ -41,7 +41,6 @@ def figures() -> list[FigureSpec]:
 
 
 def _bars(ax, names, bounds, margin, published=None):
-    from matplotlib.patches import Patch
 
     x = np.arange(len(names))
     values = [bounds[n] for n in names]

@@ -6,12 +6,19 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import LogNorm
 
-from ..scaled_law import comparison_runs, error_norm_closed_form
 from ..model.potential import saturation_radius
+from ..scaled_law import comparison_runs, error_norm_closed_form
 from ..scenario.obstacles import DEFAULT_GRADIENT_CAP
-from ..section3 import (obstacle_gradient, obstacle_potential, printed_gradient_norm, printed_potential,
-                        printed_rest_forces, rest_operator_force)
+from ..section3 import (
+    obstacle_gradient,
+    obstacle_potential,
+    printed_gradient_norm,
+    printed_potential,
+    printed_rest_forces,
+    rest_operator_force,
+)
 from . import COLUMN_WIDTH, FigureSpec, styled
 
 __all__ = ["ORDER", "figures", "BV_CASE", "PAPER_OBSTACLE", "draw_error_norm", "draw_speed", "draw_potential_field",
@@ -151,7 +158,6 @@ def draw_potential_field(obstacle=PAPER_OBSTACLE["obstacle"], R: float = PAPER_O
     scale = np.where(mag > 0, np.log1p(mag) / np.where(mag > 0, mag, 1.0), 0.0)  # arrow length ~ log(1 + |grad U|)
     with styled():
         fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 3.2))
-        from matplotlib.colors import LogNorm
 
         shown = np.where(U > 1e-4, U, np.nan)
         mesh = ax.pcolormesh(X, Y, shown, norm=LogNorm(vmin=1e-4, vmax=np.nanmax(shown)), cmap="viridis",

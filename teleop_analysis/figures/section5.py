@@ -12,6 +12,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.layout_engine import TightLayoutEngine
 
 from ..cache import cached_files
 from ..files import atomic_path, write_text
@@ -258,7 +259,6 @@ def write_animation(figdir: Path | str, run: Section5Run | None = None, frames: 
 def _draw_animation(path: Path, run: Section5Run, frames: int, fps: int, dpi: int) -> Path:
     """Write the GIF of `write_animation` to `path`, drawn frame by frame."""
     from matplotlib.animation import PillowWriter
-    from matplotlib.layout_engine import TightLayoutEngine
 
     t = run.times
     idx = np.unique(np.round(np.linspace(0, t.size - 1, frames)).astype(int))

@@ -19,14 +19,17 @@ norm, three-valued), re-checked by `teleop_analysis.recheck.two_port`.
 
 from __future__ import annotations
 
-import numpy as np
-
 from fractions import Fraction
 
+import numpy as np
+
+from ..certify import range_document
 from ..certify.balls import decimal_down, decimal_up
+from ..spectrum.reduction import reduce_identical
 from .h2 import H2Certificate
 from .hinf import HinfCertificate
 from .reduction import reduce_io
+from .transfer import FloatTransfer
 from .two_port import BandAnalysis, TwoPort
 from .windows import StabilityWindows
 
@@ -71,7 +74,6 @@ def hinf_document(cert: HinfCertificate, parameters: dict | None = None) -> dict
     doc = _common(cert.system, cert.reduced, cert.prec, parameters)
     vector = None
     if min(len(cert.system.inputs), len(cert.system.outputs)) > 1:
-        from .transfer import FloatTransfer
 
         g = FloatTransfer(cert.reduced)(np.array([float(cert.peak)]))[0]
         v = np.linalg.svd(g)[2][0].conj()
@@ -143,8 +145,6 @@ def windows_documents(result: StabilityWindows) -> dict:
     For the teleoperator (21)-(27) or the network (25)-(27) of Palafox & Spong with every delay scaled together, and
     any system file. The delay enclosures are written 20 digits wide, outward, so the re-checker's own balls fit.
     """
-    from ..certify import range_document
-    from ..spectrum.reduction import reduce_identical
 
     if result.undecided:
         raise ValueError("the windows are undecided (" + "; ".join(result.undecided) + "): no certificate is written")

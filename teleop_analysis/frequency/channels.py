@@ -8,11 +8,13 @@ analysis of this package. A vector channel (``formation-error``, one row per rob
 
 from __future__ import annotations
 
+import tomllib
+from pathlib import Path
 from typing import Sequence
 
 from ..model.teleoperator import DEFAULT_MASS, teleoperator_model
 from ..scenario.graph import Graph
-from ..scenario.system import LinearDelaySystem
+from ..scenario.system import LinearDelaySystem, load_system
 
 __all__ = ["DEFAULT_INPUTS", "DEFAULT_OUTPUTS", "channel_system", "select", "load_target"]
 
@@ -140,11 +142,8 @@ def load_target(path=None, overrides=()) -> tuple:
     ValueError
         If the file cannot be read or parsed, or overrides are given for a system file.
     """
-    import tomllib
-    from pathlib import Path
 
     from ..scenario.loader import load_network, read_scenario_text
-    from ..scenario.system import load_system
 
     if path is not None:
         text = read_scenario_text(Path(path), "system or scenario file")

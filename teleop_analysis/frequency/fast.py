@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..scenario.system import LinearDelaySystem
+from .lyapunov import h2_squared_float, single_delay
 from .reduction import reduce_io
 from .transfer import FloatTransfer, norm_bounds
 
@@ -141,7 +142,6 @@ def h2_float(system: LinearDelaySystem, top: float | None = None) -> FloatNorm:
     """
     from scipy.special import sici
 
-    from .lyapunov import h2_squared_float, single_delay
 
     red = reduce_io(system).reduced
     ft = FloatTransfer(red)

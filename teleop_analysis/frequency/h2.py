@@ -32,9 +32,10 @@ from fractions import Fraction
 
 from flint import acb, arb
 
-from ..claims import Decision, sign_decision
-from ..scenario.system import LinearDelaySystem
+from ..certify import CertificationError, precision
 from ..certify.balls import arb_of, decimal_down, decimal_up, lower_fraction, upper_fraction
+from ..claims import Decision, sign_decision
+from ..scenario.system import LinearDelaySystem, exact_rational
 from .fast import h2_float
 from .lyapunov import h2_squared_ball, single_delay
 from .reduction import reduce_io
@@ -286,7 +287,6 @@ def certify_h2(system: LinearDelaySystem, rtol: float = 1e-6, prec: int = 128, r
     For the teleoperator of eqs. (21)-(27) of Palafox & Spong: the output energy of the response to an impulse of
     the operator's force or of the environment's push.
     """
-    from ..certify import CertificationError, precision
 
     if not (isinstance(rtol, (int, float)) and 0 < rtol < 1):
         raise ValueError(f"rtol must lie in (0, 1), got {rtol!r}")
@@ -332,7 +332,6 @@ def certify_h2(system: LinearDelaySystem, rtol: float = 1e-6, prec: int = 128, r
                                  f"rtol {rtol:g} (more than {MAX_TOP:g}): ask a larger rtol (a stiff system's tail "
                                  "bound is loose)")
         else:
-            from ..scenario.system import exact_rational
 
             top = exact_rational(top, "top")
         bt = BallTransfer(red)

@@ -33,9 +33,10 @@ from typing import Callable
 import numpy as np
 from flint import acb_mat, arb
 
+from ..certify import CertificationError, precision
+from ..certify.balls import arb_of, decimal_down, decimal_up, lower_fraction, upper_fraction
 from ..claims import Decision, sign_decision
 from ..scenario.system import LinearDelaySystem
-from ..certify.balls import arb_of, decimal_down, decimal_up, lower_fraction, upper_fraction
 from .fast import hinf_float
 from .reduction import reduce_io
 from .stability import StabilityProof, prove_stable
@@ -190,7 +191,6 @@ def certify_hinf(system: LinearDelaySystem, rtol: float = 1e-8, prec: int = 128,
     For the teleoperator of eqs. (21)-(27) of Palafox & Spong (how much of the operator's force or the
     environment's push reaches each output), and any system file.
     """
-    from ..certify import precision
 
     if not (isinstance(rtol, (int, float)) and 0 < rtol < 1):
         raise ValueError(f"rtol must lie in (0, 1), got {rtol!r}")
@@ -250,7 +250,6 @@ def certify_hinf(system: LinearDelaySystem, rtol: float = 1e-8, prec: int = 128,
                 progress(done, max(0.0, float((max(known + [tail_bound]) - lower) / lower)) if lower else math.inf)
     unresolved = [(left, right) for left, right, u in accepted if u is None]
     if unresolved:
-        from ..certify import CertificationError
 
         raise CertificationError(
             f"{full.name}: {len(unresolved)} cell(s) of [0, {float(omega_top):.6g}] rad/s have no proved bound (the "

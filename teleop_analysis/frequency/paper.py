@@ -19,15 +19,24 @@ from pathlib import Path
 import numpy as np
 
 from ..cache import cached_json
+from ..certificates import recheck, write
 from ..scenario.graph import paper_graph
 from ..scenario.system import LinearDelaySystem
-from ..certificates import write
 from .certificate import h2_document, hinf_document, two_port_document, windows_documents
 from .channels import channel_system
 from .h2 import certify_h2
 from .hinf import certify_hinf
-from .two_port import (SCHEMES, BandAnalysis, bands, channel_bands, channel_passivity, environment_stiffness,
-                       position_channel, static_feel, two_port)
+from .two_port import (
+    SCHEMES,
+    BandAnalysis,
+    bands,
+    channel_bands,
+    channel_passivity,
+    environment_stiffness,
+    position_channel,
+    static_feel,
+    two_port,
+)
 from .windows import stability_windows
 
 __all__ = ["GRAPH", "SWITCHING", "TRANSPARENCY_DELAYS", "TRANSPARENCY_OMEGA", "TWO_PORT_OMEGA", "WINDOWS_MAX_DELAY",
@@ -178,7 +187,6 @@ def study() -> dict:
 
 
 def _compute() -> dict:
-    from ..certificates import recheck
 
     docs = documents()
     certs = dict(zip(("hinf_environment", "hinf_operator", "h2_environment"), _certificates()))

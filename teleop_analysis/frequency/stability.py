@@ -10,6 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
+from flint import fmpq, fmpq_mat
+
+from ..certify import CertificationError, certify_abscissa, precision
+from ..certify.balls import lower_fraction, upper_fraction
 from ..claims import Decision, sign_decision
 from ..scenario.system import LinearDelaySystem
 
@@ -65,7 +69,6 @@ def prove_stable(system: LinearDelaySystem, prec: int = 128) -> StabilityProof:
     -----
     For the teleoperator of eqs. (21)-(27) linearised at rest, and any system file.
     """
-    from ..certify import CertificationError, certify_abscissa
 
     merged = system.merged()
     if not merged.delays:  # no delay: the eigenvalues of A0, isolated exactly (Arb's roots of the exact charpoly)
@@ -88,10 +91,7 @@ def prove_stable(system: LinearDelaySystem, prec: int = 128) -> StabilityProof:
 
 def _eigen_abscissa(a0, prec: int) -> tuple[Fraction, Fraction]:
     """``[lower, upper]`` holding ``max Re`` of the eigenvalues of the exact matrix `a0`."""
-    from flint import fmpq, fmpq_mat
 
-    from ..certify import precision
-    from ..certify.balls import lower_fraction, upper_fraction
 
     n = len(a0)
     m = fmpq_mat(n, n, [fmpq(v.numerator, v.denominator) for row in a0 for v in row])

@@ -42,12 +42,15 @@ import numpy as np
 import sympy as sp
 from flint import acb, arb
 
+from ..certify import precision
+from ..certify.balls import arb_of
 from ..claims import Decision, Outcome, ProofMethod
+from ..model.potential import potential_model
+from ..model.symbols import K_m, K_o, R_det, r_av, x_f, x_obs, y_f, y_obs
 from ..model.teleoperator import DEFAULT_MASS, MASS, teleoperator_model
 from ..model.wave import WAVE_IMPEDANCE, wave_teleoperator
-from ..scenario.graph import Graph
+from ..scenario.graph import Graph, paper_graph
 from ..scenario.system import LinearDelaySystem, exact_rational
-from ..certify.balls import arb_of
 from .transfer import BallTransfer, FloatTransfer
 
 __all__ = ["SCHEMES", "TwoPort", "two_port", "Band", "BandAnalysis", "bands", "channel_bands", "channel_passivity",
@@ -247,7 +250,6 @@ def _wave_two_port(graph, mass, force_gain, b) -> TwoPort:
     wt = wave_teleoperator(graph)
     base = wt.base
     values = dict(base.values)
-    from ..model.symbols import K_m, K_o
 
     if mass <= 0:
         raise ValueError(f"mass must be > 0 kg, got {mass}")
@@ -560,7 +562,6 @@ def channel_bands(delay, km, kf, port_impedances=DEFAULT_PORT_IMPEDANCES, omega_
 
 def _search(make, lo: Fraction, hi: Fraction, cells: int, depth: int, prec: int) -> tuple:
     """Log-spaced cells, each undecided one bisected `depth` times, an undecided leaf tested at its centre."""
-    from ..certify import precision
 
     edges = _log_edges(lo, hi, cells)
     out: list[tuple] = []
@@ -736,8 +737,6 @@ def environment_stiffness(distance=None, R: float = 6.5, r: float = 2.5) -> floa
     -----
     Eqs. (17)-(19) of Palafox & Spong, from `teleop_analysis.model.potential` (differentiated by sympy).
     """
-    from ..model.potential import potential_model
-    from ..model.symbols import R_det, r_av, x_f, x_obs, y_f, y_obs
 
     eta = (R + r) / 2 if distance is None else float(distance)
     if not r < eta < R:
@@ -798,7 +797,6 @@ def force_scale(graph: Graph, force_gain=None) -> Fraction:
     -----
     Eq. (24) of Palafox & Spong.
     """
-    from ..model.symbols import K_o
 
     if force_gain is not None:
         return exact_rational(force_gain, "force gain")
@@ -824,7 +822,6 @@ def static_feel_symbolic(n_robots: int = 3) -> dict:
     Eqs. (21)-(27) of Palafox & Spong with (20)'s environment term at rest (every ``e^{-s T}`` is 1, so no delay
     enters): solved by sympy from the teleoperator model's rows.
     """
-    from ..model.symbols import K_m, K_o
 
     tm = teleoperator_model(paper_graph_for(n_robots))
     ke = sp.Symbol("k_e", positive=True)
@@ -853,6 +850,5 @@ def paper_graph_for(n_robots: int) -> Graph:
     -------
     Graph
     """
-    from ..scenario.graph import paper_graph
 
     return paper_graph(n_robots)

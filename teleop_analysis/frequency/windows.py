@@ -35,11 +35,13 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 
 import sympy as sp
-from flint import acb, acb_poly, arb
+from flint import acb, acb_poly, arb, fmpq, fmpq_poly
 
-from ..claims import Decision, Outcome, ProofMethod
-from ..scenario.system import LinearDelaySystem
+from ..certify import certify_delay_range, precision
 from ..certify.balls import arb_of, lower_fraction, upper_fraction
+from ..claims import Decision, Outcome, ProofMethod
+from ..scenario.system import LinearDelaySystem, exact_rational
+from ..spectrum.reduction import reduce_identical
 
 __all__ = ["Crossing", "Window", "StabilityWindows", "stability_windows", "MAX_Z_DEGREE", "MAX_CROSSINGS"]
 
@@ -229,9 +231,6 @@ def stability_windows(system: LinearDelaySystem, tau_max, prec: int = 128, range
     For the linear network (25)-(27) of Palafox & Spong (stable for every delay, Prop. 4.3), the teleoperator with
     the master (21)-(24), and any system file.
     """
-    from ..certify import precision
-    from ..spectrum.reduction import reduce_identical
-    from ..scenario.system import exact_rational
 
     tau_max = exact_rational(tau_max, "--max-delay")
     if tau_max <= 0:
@@ -342,7 +341,6 @@ def _positive_roots(g: sp.Poly) -> list[tuple]:
 
 def _count_rhp(poly: sp.Poly, prec: int, undecided: list) -> int:
     """Roots of an exact polynomial with ``Re > 0``, from Arb's isolated roots (one on the axis: undecided)."""
-    from flint import fmpq, fmpq_poly
 
     coeffs = [sp.Rational(c) for c in reversed(poly.all_coeffs())]
     fp = fmpq_poly([fmpq(int(c.p), int(c.q)) for c in coeffs])
@@ -448,7 +446,6 @@ def _windows(crossings: list, count0: int, tau_max: Fraction, undecided: list) -
 
 def _with_range(base: LinearDelaySystem, win: Window, cells: int, prec: int, tau_max: Fraction) -> Window:
     """Attach a delay-range certificate (a decay rate) on the window shrunk by 10 % of its width at each crossing."""
-    from ..certify import certify_delay_range
 
     lo, hi = win.tau
     width = hi - lo

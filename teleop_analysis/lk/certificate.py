@@ -11,6 +11,7 @@ specification) composes the statement, which `teleop_analysis.certificates.write
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -106,7 +107,6 @@ class Certificate:
         -------
         str
         """
-        import json
 
         return json.dumps(self.as_dict(network), indent=1, sort_keys=True) + "\n"
 

@@ -13,19 +13,19 @@ generalising (28)-(30).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from functools import lru_cache
 
 from ..scenario.errors import ScenarioError
 from ..scenario.system import LinearDelaySystem, exact_rational
+from ..spectrum.reduction import interchangeable_classes
 from .certificate import Certificate
-from .rational import exp_lower_bound
 from .families import Functional, family
 from .lmi import parameter_values
 from .margin import delay_margin, spectral_abscissa_at, zero_delay_instability
+from .rational import exp_lower_bound
 from .solve import DEFAULT_SETTINGS, SolverSettings, exact_check, solve_lmi
-from ..spectrum.reduction import interchangeable_classes
 from .symmetry import solve_lmi_symmetric
 
 __all__ = ["LKResult", "STATUSES", "certify", "max_delay", "max_decay_rate", "rational_delay", "SoundnessError",
@@ -507,7 +507,6 @@ def _default_notes() -> tuple:
 
 
 def _with(res: LKResult, **changes) -> LKResult:
-    from dataclasses import replace
 
     return replace(res, **changes)
 

@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from .symbols import d, k_x, k_y, phi, v, w, x_c, x_d, y_c, y_d
+from .symbols import d, gamma_0, k, k_x, k_y, phi, phi_0, r_0, t, theta_0, v, w, w_0, x_c, x_d, x_p0, y_c, y_d, y_p0
 
 __all__ = ["KinematicsModel", "kinematics_model", "HeadingSolution", "heading_solution"]
 
@@ -212,7 +212,6 @@ def heading_solution() -> HeadingSolution:
     >>> sp.simplify(heading_solution().log_a - (-(r_0 / d) * (1 - sp.exp(-k * t))))
     0
     """
-    from .symbols import gamma_0, k, phi_0, r_0, t, theta_0, w_0, x_p0, y_p0
 
     s = sp.Symbol("s", nonnegative=True)
     offset_point = sp.Matrix([x_d - (x_d - x_p0) * sp.exp(-k_x * t), y_d - (y_d - y_p0) * sp.exp(-k_y * t)])

@@ -30,6 +30,7 @@ from functools import lru_cache
 import sympy as sp
 
 from ..scenario.graph import Graph
+from .symbols import K_m
 from .teleoperator import teleoperator_model
 
 __all__ = ["WAVE_IMPEDANCE", "WaveTeleoperator", "wave_teleoperator"]
@@ -98,7 +99,6 @@ def wave_teleoperator(graph: Graph) -> WaveTeleoperator:
     The master (21)-(24) and the network (26)-(27) of Palafox & Spong with Niemeyer & Slotine's wave channel in
     place of the position exchange between master and formation.
     """
-    from .symbols import K_m
 
     tm = teleoperator_model(graph)
     names = graph.names

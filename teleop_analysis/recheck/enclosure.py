@@ -74,6 +74,7 @@ Exit status 0: accepted (one line says what is proved); 1: rejected (one line na
 
 import gzip
 import json
+import json as _json
 import os
 import sys
 from fractions import Fraction
@@ -479,7 +480,6 @@ def _statement(doc, N, mid, rad, t_end, count, h):
 def _digest(raw) -> str:
     """``sha256:`` of the system's exact data (numbers normalised to p/q), as the other re-checkers print it."""
     import hashlib
-    import json as _json
 
     def norm(x):
         return [norm(v) for v in x] if isinstance(x, list) else str(Fraction(x)) if isinstance(x, str) else x

@@ -25,6 +25,7 @@ import io
 import json
 import os
 import re
+import warnings
 import zipfile
 from pathlib import Path
 from typing import Callable, Mapping
@@ -261,7 +262,6 @@ class Checkpoint:
         if self._say is not None:
             self._say(line)
         else:
-            import warnings
 
             warnings.warn(line, RuntimeWarning, stacklevel=3)
 

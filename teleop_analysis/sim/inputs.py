@@ -14,6 +14,7 @@ import numpy as np
 import sympy as sp
 
 from ..model.dde import DelayedNetworkModel
+from ..model.linear_network import linear_network_model
 from ..scenario.errors import ScenarioError
 from ..scenario.expressions import TIME
 from ..scenario.history import history_expression
@@ -317,7 +318,6 @@ def check_parameters(model: DelayedNetworkModel, values, where: str = "parameter
     if p.ndim not in (1, 2) or p.shape[-1] != n_p:
         raise ValueError(f"{where} must have {n_p} entries per run ({', '.join(map(str, model.parameters))}), got "
                          f"shape {p.shape}")
-    from ..model.linear_network import linear_network_model
 
     anchors = set(linear_network_model(model.network.graph).anchors.values())
     rows = p.reshape(-1, n_p)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from typing import Sequence
 
 import numpy as np
@@ -10,9 +11,9 @@ import numpy as np
 from ..model.dde import network_model
 from ..scenario.network import Network
 from . import inputs
+from .accuracy import run_to_tolerance
 from .build import build_plan
 from .errors import SimulationDivergedError
-from .accuracy import run_to_tolerance
 from .grid import make_grid
 from .methods import Auto, delay_kinds_of, require, require_tolerance
 from .results import Results
@@ -146,6 +147,5 @@ def _check(block: np.ndarray, t_first: float, dt: float, plan, settings: Setting
 
 def _say(message: str) -> None:
     """One progress line on standard error (phases before the progress bar of the run)."""
-    import sys
 
     print(f"  {message}", file=sys.stderr, flush=True)

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import importlib.metadata as md
 import itertools
 import json
 import math
@@ -55,8 +56,15 @@ from ..model.dde import network_model
 from ..scenario.channels import delay_kind
 from ..scenario.errors import ScenarioError
 from ..scenario.graph import Edge, Graph
-from ..scenario.loader import (DEFAULT_SCENARIO, apply_overrides, files_base, network_from_dict, parse_overrides,
-                               parse_toml, read_scenario_text)
+from ..scenario.loader import (
+    DEFAULT_SCENARIO,
+    apply_overrides,
+    files_base,
+    network_from_dict,
+    parse_overrides,
+    parse_toml,
+    read_scenario_text,
+)
 from ..scenario.network import Network
 from .build import build_plan
 from .checkpoint import Checkpoint
@@ -795,7 +803,6 @@ def _job(plan: StudyPlan, g: _Group):
 
 
 def _dataset(plan: StudyPlan, values, final, engine):
-    import importlib.metadata as md
 
     import xarray as xr
 

@@ -75,14 +75,15 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar, Mapping
 
+from ...scenario.channels import delay_kind
 from ...scenario.schema import is_finite_number
 from ..grid import stiffness_rate
 from .base import Method, Plan
+from .dp8 import DP8
 from .expo import Expo
 from .expo_graded import ExpoGraded, GradedPlan
 from .gauss2 import Gauss2
 from .rk4 import RK4, RK4_STABILITY_LIMIT
-from .dp8 import DP8
 from .uniform import UniformPlan, UniformStepMethod
 from .varying import Varying, VaryingPlan
 from .varying_expo import VaryingExpo, VaryingExpoPlan
@@ -309,7 +310,6 @@ def delay_kinds_of(model) -> set:
     set of str
         ``{"constant"}`` for the paper's network of eqs. (25)-(27) of Palafox & Spong.
     """
-    from ...scenario.channels import delay_kind
 
     return {delay_kind(T) for _, T in model.delayed.values()} or {"constant"}
 

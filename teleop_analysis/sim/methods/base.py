@@ -15,6 +15,9 @@ from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
+from .. import inputs
+from ..grid import generate, make_grid
+
 __all__ = ["Method", "Plan"]
 
 
@@ -176,7 +179,6 @@ class Method:
         teleop_analysis.sim.grid.Grid
             (or the method's own grid type, with at least ``h`` and ``rate``).
         """
-        from ..grid import make_grid
 
         return make_grid(model, settings)
 
@@ -194,7 +196,6 @@ class Method:
         -------
         teleop_analysis.sim.grid.Generated
         """
-        from ..grid import generate
 
         return generate(model, grid)
 
@@ -294,7 +295,6 @@ class Plan:
         -----
         The delayed outputs of eqs. (25)-(27) of Palafox & Spong at the saved points.
         """
-        from .. import inputs
 
         every, n_saved = self.settings.save_every, S.shape[1]
         out = []

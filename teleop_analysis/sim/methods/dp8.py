@@ -31,12 +31,15 @@ from typing import ClassVar
 
 import casadi as ca
 import numpy as np
+import sympy as sp
 
+from ...codegen import casadi_function
 from ...model.potential import SafeGradientFunction
 from ...scenario.schema import is_integer
 from ..grid import check_memory
 from ..inputs import history_values
 from ..window import Columns, rows
+from ._hermite import hermite
 from .base import Method, Plan
 from .uniform import jit_options
 
@@ -401,7 +404,6 @@ def build_stages(model, grid, generated, settings, method: DP8) -> StagePlan:
 
 def _kink_step(normal, ins, x, Zb, Zn, lv, t, p, stages, f, exo, gaps, h, M, s, c, width, n_x, depth):
     """The step with the kink test: the plain step, or (casadi conditional) `M` substeps of it."""
-    from ._hermite import hermite
 
     x1, blk = normal(*ins)
     g0, g1 = gaps(x, exo(t)), gaps(x1, exo(t + h))
@@ -514,9 +516,7 @@ def crossing_function(model) -> ca.Function | None:
     -----
     The detection radius ``R`` of (17)-(19) of Palafox & Spong and the saturation radius of its safe form.
     """
-    import sympy as sp
 
-    from ...codegen import casadi_function
 
     calls = sorted({e.args for e in model.rhs.atoms(SafeGradientFunction)}, key=str)
     if not calls:

@@ -43,7 +43,6 @@ the calls are about a third of it (measured at N = 3: 1.9 ms for 1 055 steps, 2.
 from __future__ import annotations
 
 import dataclasses
-
 import math
 import time
 from dataclasses import dataclass, field
@@ -54,6 +53,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
+from ...scenario.channels import delay_kind
 from ...scenario.schema import is_integer
 from ..grid import available_memory, size_text
 from ..inputs import exogenous_values, history_values
@@ -498,7 +498,6 @@ class VaryingExpoPlan(Plan):
 
 
 def _kind(T) -> str:
-    from ...scenario.channels import delay_kind
 
     return delay_kind(T)
 
