@@ -162,7 +162,7 @@ def _jitcdde_run(dde, q0, times, tol, start, breakpoints):
     return run(dde, q0, times, tol, start, breakpoints)
 
 
-def bench(n, name, targets, jitc_limit, steps, jitc=True):
+def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES, starts=("adjust_diff", "stepped")):
     delay = _delay(name)
     g = paper_graph(n, K, delay)
     q0 = _start(n)
@@ -198,9 +198,9 @@ def bench(n, name, targets, jitc_limit, steps, jitc=True):
 
         bps = vm.breakpoints(net, T_END, 4, 10**6)[0]
         bps = bps[bps > 0]
-        for tol in TOLERANCES:
+        for tol in tolerances:
             t1 = time.perf_counter()
-            for start in ("adjust_diff", "stepped"):
+            for start in starts:
                 run, vals = _cpu_best(lambda: _jitcdde_run(dde, q0, times, tol, start, bps), limit=jitc_limit / 10)
                 err = float(np.abs(vals - ref[:len(vals)]).max())
                 rows.append(("jitcdde", f"JiTCDDE tol {tol:g}, {start}", err, None, compile_s, run, None, None))
@@ -242,11 +242,16 @@ def main(argv=None):
                     "hundred held send times per link did not compile in 10 minutes)")
     ap.add_argument("--jitc-limit", type=float, default=120.0,
                     help="seconds: stop tightening JiTCDDE's tolerance once a run set takes longer")
+    ap.add_argument("--jitc-tolerances", type=float, nargs="+", default=list(TOLERANCES),
+                    help="JiTCDDE's tolerances, loosest first (default 1e-6 to 1e-10, half decades below 1e-8)")
+    ap.add_argument("--jitc-starts", nargs="+", choices=["adjust_diff", "stepped"], default=["adjust_diff", "stepped"],
+                    help="JiTCDDE's starts (adjust_diff stops at 1e-5 to 1e-7 on these networks)")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     for name in args.delays:
         for n in args.sizes:
-            bench(n, name, args.targets, args.jitc_limit, tuple(args.steps), not args.no_jitcdde)
+            bench(n, name, args.targets, args.jitc_limit, tuple(args.steps), not args.no_jitcdde,
+                  tuple(args.jitc_tolerances), tuple(args.jitc_starts))
     print(f"\ntotal {time.perf_counter() - t0:.0f} s", flush=True)
 
 
