@@ -7,7 +7,7 @@ Usage (from the repository root, with the ``bench`` extra: ``pip install -e .[be
 
 The network: the linear network (25)-(27) on the graph of Fig. 4 with N robots, K = 10 1/s on every link and as the
 master's anchor, initial outputs as in ``benchmarks/bench_varying.py`` (robots uniform in [-3, 7] x [-6, 4] m,
-seed 1), constant history, t in [0, 10] s. Every link's delay, both directions:
+seed 1), constant history, t in [0, 10] s (`--horizon`). Every link's delay, both directions:
 
 - ``sine``: ``T(t) = 0.5 + 0.45 sin(5 t)`` s (0.05 to 0.95 s, ``T'`` up to 2.25);
 - ``table``: a switching table, 0.5 s, then 0.2 s from t = 2.3 s, 0.8 s from 4.1 s, 0.35 s from 6.7 s;
@@ -207,7 +207,7 @@ def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES,
             if time.perf_counter() - t1 > jitc_limit:
                 print(f"  (JiTCDDE at tol {tol:g} took {time.perf_counter() - t1:.0f} s: tighter ones not run)")
                 break
-    _row("N", "delay", "solver", "settings", "max error on [0, 10]", "our estimate", "setup (s)", "run (s)",
+    _row("N", "delay", "solver", "settings", f"max error on [0, {T_END:g}]", "our estimate", "setup (s)", "run (s)",
          "run with estimate (s)", "mesh steps")
     _row(*["---"] * 10)
     for who, label, err, est, setup, run, both, mesh in rows:
@@ -246,7 +246,11 @@ def main(argv=None):
                     help="JiTCDDE's tolerances, loosest first (default 1e-6 to 1e-10, half decades below 1e-8)")
     ap.add_argument("--jitc-starts", nargs="+", choices=["adjust_diff", "stepped"], default=["adjust_diff", "stepped"],
                     help="JiTCDDE's starts (adjust_diff stops at 1e-5 to 1e-7 on these networks)")
+    ap.add_argument("--horizon", type=float, default=T_END,
+                    help="s (default 10); a packet channel's JiTCDDE Piecewise grows with it (one piece per arrival)")
     args = ap.parse_args(argv)
+    global T_END
+    T_END = args.horizon
     t0 = time.perf_counter()
     for name in args.delays:
         for n in args.sizes:
