@@ -231,6 +231,12 @@ def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES,
               f"{b[5] / a[6]:.1f}); setup {a[4]:.2f} s against JiTCDDE's compile {b[4]:.2f} s")
 
 
+def _set_horizon(seconds: float) -> None:
+    """Every run of this benchmark ends at `seconds` (the module's `T_END`)."""
+    global T_END
+    T_END = float(seconds)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[3, 30, 300])
@@ -249,8 +255,7 @@ def main(argv=None):
     ap.add_argument("--horizon", type=float, default=T_END,
                     help="s (default 10); a packet channel's JiTCDDE Piecewise grows with it (one piece per arrival)")
     args = ap.parse_args(argv)
-    global T_END
-    T_END = args.horizon
+    _set_horizon(args.horizon)
     t0 = time.perf_counter()
     for name in args.delays:
         for n in args.sizes:
