@@ -28,3 +28,19 @@ def test_the_length_check_names_an_offender(tmp_path):
     over.write_text("x = 1\n" * (MAX_MODULE_LINES + 1))
     at.write_text("x = 1\n" * MAX_MODULE_LINES)
     assert _lines(over) == MAX_MODULE_LINES + 1 > MAX_MODULE_LINES >= _lines(at)
+
+
+def test_every_benchmark_and_script_compiles():
+    """The benchmarks run on demand, never in the suite: at least each must compile, the compiler's own checks
+    included (a ``global`` declared after its name is used is a SyntaxError that the parser and the linter miss)."""
+    scripts = sorted((ROOT / "benchmarks").glob("*.py")) + sorted((ROOT / "derivations").glob("*.py"))
+    assert scripts, "no benchmark found"
+    for path in scripts:
+        compile(path.read_text(), str(path), "exec")  # raises SyntaxError, naming the file and line
+
+
+def test_the_compile_check_catches_a_late_global(tmp_path):
+    import pytest
+
+    with pytest.raises(SyntaxError, match="used prior to global declaration"):
+        compile("X = 1\ndef f():\n    print(X)\n    global X\n", "late.py", "exec")
