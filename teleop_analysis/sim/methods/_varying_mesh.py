@@ -62,11 +62,12 @@ def breakpoints(network, t_end: float, max_order: int, budget: int) -> tuple[np.
         _add(found[node], times, order, t_end)
 
     links = directed_links(graph)
+    memo = _Signals(t_end)
     for k in names:
         add(k, [0.0], 1)  # the history's derivative is not the equation's at t = 0
     for k, j, T in links:
         if isinstance(T, Channel):
-            times, orders = delay_signal(T).breaks(t_end)
+            times, orders = memo.breaks(T)
             for o in np.unique(orders):
                 add(k, times[orders == o], int(o))
     corners = [t for t in network.operator.times if 0 < t < t_end]
@@ -83,7 +84,7 @@ def breakpoints(network, t_end: float, max_order: int, budget: int) -> tuple[np.
             if not xi.size:
                 continue
             if isinstance(T, Channel):
-                add(k, delay_signal(T).crossings(xi, t_end), order + 1)
+                add(k, memo.crossings(T, xi), order + 1)
             elif T > 0:
                 add(k, xi + T, order + 1)
     out, orders, counts = _merged(found)
@@ -93,6 +94,27 @@ def breakpoints(network, t_end: float, max_order: int, budget: int) -> tuple[np.
         info["breakpoint_budget"] = (f"{budget} breakpoints reached: orders above {stopped} not propagated "
                                      "(raise the method's max_breakpoints)")
     return out, orders, info
+
+
+class _Signals:
+    """Each channel's own breaks, and the crossings of each sender's breakpoints through it, computed once: one
+    channel is on many links (every link of Fig. 4 with 300 robots), and the robots' breakpoints are the same."""
+
+    def __init__(self, t_end: float) -> None:
+        self.t_end = t_end
+        self._breaks: dict = {}
+        self._crossings: dict = {}
+
+    def breaks(self, T):
+        if T not in self._breaks:
+            self._breaks[T] = delay_signal(T).breaks(self.t_end)
+        return self._breaks[T]
+
+    def crossings(self, T, xi: np.ndarray) -> np.ndarray:
+        key = (T, xi.tobytes())
+        if key not in self._crossings:
+            self._crossings[key] = delay_signal(T).crossings(xi, self.t_end)
+        return self._crossings[key]
 
 
 def _add(book: dict, times, order: int, t_end: float) -> None:

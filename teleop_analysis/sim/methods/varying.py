@@ -253,11 +253,14 @@ class Varying(Method):
         n_base = every * -(-int(math.ceil(settings.horizon / h - 1e-9)) // every)
         t_end = n_base * h
         graph = model.network.graph
+        checked: dict = {}  # a channel on many links is checked once (on the first link that has it, named)
         for e in graph.edges:
             for name, T in (("delay", e.delay), ("delay_ba", e.delay_ba)):
                 if isinstance(T, Channel):
                     w = f"edges.{e.a}-{e.b}.{name}"
-                    bounds = delay_signal(T).validate(t_end, w)
+                    if T not in checked:
+                        checked[T] = delay_signal(T).validate(t_end, w)
+                    bounds = checked[T]
                     if not isinstance(T, PacketLossChannel) and bounds.lo <= 1e-6 * h:
                         # t - T(t) would reach into the step being taken however short it is (a held packet, by
                         # contrast, is read at its arrival, a mesh point)
