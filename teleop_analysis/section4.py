@@ -16,8 +16,10 @@ from .model.lyapunov import LyapunovKrasovskii, lyapunov_krasovskii
 from .scenario.graph import Graph, paper_graph
 from .scenario.network import Network
 from .sim import Settings, simulate
+from .spectrum import generator_matrix, pade_closed_loop, reduce_identical, rightmost_roots
 
-__all__ = ["SEC5_OUTPUTS", "simulate_linear", "decay_rate", "consensus_value", "functional_along", "functional_run"]
+__all__ = ["SEC5_OUTPUTS", "simulate_linear", "decay_rate", "consensus_value", "functional_along", "functional_run",
+           "spectrum_picture"]
 
 SEC5_OUTPUTS = {"r1": (3.0, -3.0), "r2": (-3.0, -3.0), "r3": (0.0, 2.0)}
 """Initial outputs (m) of the linear network: Sec. V's robot positions; master and formation at the origin."""
@@ -191,3 +193,42 @@ def functional_run(n_robots: int = 3, horizon: float = 20.0) -> tuple:
     run = simulate_linear(graph, horizon=horizon)
     v, vdot = functional_along(lyapunov_krasovskii(graph), run.times, run.outputs)
     return run.times, v, vdot
+
+
+def spectrum_picture(gain: float = 10.0, delay: float = 0.5, n_robots: int = 3,
+                     pade_orders: tuple = (4, 8)) -> dict:
+    """What the spectrum figure of Sec. IV shows: the roots, the generator's eigenvalues, Padé poles, split-off roots.
+
+    Parameters
+    ----------
+    gain : float
+        K (1/s), on every link and as the master's anchor.
+    delay : float
+        T (s).
+    n_robots : int
+        N.
+    pade_orders : tuple of int
+        The Padé orders whose closed-loop poles are shown.
+
+    Returns
+    -------
+    dict
+        ``roots``: the 9 rightmost characteristic roots (Newton-refined); ``generator``: the eigenvalues of the
+        order-24 generator with ``|Im| T <= 12`` (the window it resolves); ``pade``: per order, the poles with
+        ``Re > -40`` and ``|Im| < 25``; ``split_off``: the exact roots of the robots' differences (``-K``, N - 1
+        times). All in 1/s, complex arrays.
+
+    Notes
+    -----
+    The characteristic roots of eqs. (25)-(27) of Palafox & Spong on Fig. 4, three ways.
+    """
+    graph = paper_graph(n_robots, gain, delay)
+    system = reduce_identical(graph)
+    raw = np.linalg.eigvals(generator_matrix(system, 24))
+    pade = {}
+    for order in pade_orders:
+        p = pade_closed_loop(system, order).poles()
+        pade[order] = p[(p.real > -40) & (np.abs(p.imag) < 25)]
+    return {"roots": rightmost_roots(graph, n_roots=9).roots, "generator": raw[np.abs(raw.imag) * delay <= 12],
+            "pade": pade,
+            "split_off": np.array([complex(r) for r, m in system.factor_roots().items() for _ in range(m)])}

@@ -6,9 +6,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..scenario.graph import paper_graph
-from ..spectrum import (generator_matrix, pade_closed_loop, rate_ceiling, reduce_identical, rightmost_roots,
-                        stability_chart)
+from ..spectrum import rate_ceiling, stability_chart
 from . import COLUMN_WIDTH, FigureSpec, styled
 
 __all__ = ["ORDER", "figures", "draw_functional", "draw_spectrum", "draw_abscissa_vs_delay",
@@ -88,20 +86,17 @@ def draw_spectrum(gain: float = 10.0, delay: float = 0.5, n_robots: int = 3):
     -------
     matplotlib.figure.Figure
     """
-    g = paper_graph(n_robots, gain, delay)
-    system = reduce_identical(g)
-    roots = rightmost_roots(g, n_roots=9).roots
-    raw = np.linalg.eigvals(generator_matrix(system, 24))
-    raw = raw[np.abs(raw.imag) * delay <= 12]
+    from ..section4 import spectrum_picture
+
+    data = spectrum_picture(gain, delay, n_robots)
+    raw, roots, ex = data["generator"], data["roots"], data["split_off"]
     with styled():
         fig, ax = plt.subplots(figsize=(COLUMN_WIDTH, 2.8))
         ax.plot(raw.real, raw.imag, "o", mfc="none", color="0.6", ms=5, label="generator, order 24")
         for order, marker, color in ((4, "^", "C2"), (8, "s", "C1")):
-            p = pade_closed_loop(system, order).poles()
-            p = p[(p.real > -40) & (np.abs(p.imag) < 25)]
+            p = data["pade"][order]
             ax.plot(p.real, p.imag, marker, mfc="none", color=color, ms=4, label=f"Pade order {order}")
         ax.plot(roots.real, roots.imag, "x", color="C3", ms=5, label="DDE roots (Newton)")
-        ex = np.array([complex(r) for r, m in system.factor_roots().items() for _ in range(m)])
         ax.plot(ex.real, ex.imag, "+", color="C4", ms=9, label="robot differences, -K")
         ax.axvline(0.0, color="k", lw=0.6)
         ax.set_xlim(-25, 1)
