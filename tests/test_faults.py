@@ -262,6 +262,53 @@ def test_kill_9_at_a_random_point_of_a_report_leaves_no_page_over_a_newer_ledger
             json.loads(path.read_text())  # every file under its final name is whole
 
 
+def _children(pid: int) -> list[int]:
+    """The pids whose parent is `pid` (from /proc)."""
+    out = []
+    for status in Path("/proc").glob("[0-9]*/status"):
+        try:
+            fields = dict(line.split(":\t", 1) for line in status.read_text().splitlines() if ":\t" in line)
+        except OSError:  # the process ended while being read
+            continue
+        if fields.get("PPid", "").strip() == str(pid):
+            out.append(int(status.parent.name))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the process table from /proc")
+def test_a_report_killed_outright_takes_its_workers_with_it(tmp_path):
+    """kill -9 leaves the report no chance to shut its pool down: each worker watches its parent and leaves with it
+    (before, every killed report left a worker of 150 to 540 MB waiting forever). Bounded waits, not timings: the
+    worker is looked for until it exists (at most 120 s), and its end awaited for at most 60 s."""
+    proc = subprocess.Popen([*CLI, "report", "--skip-notebooks", "--jobs", "1", "--out", str(tmp_path / "report")],
+                            cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        workers = []
+        for _ in range(1200):
+            workers = [p for p in _children(proc.pid)
+                       if b"spawn_main" in Path(f"/proc/{p}/cmdline").read_bytes()] if proc.poll() is None else []
+            if workers or proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert workers, "the report started no worker"
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=60)
+    for _ in range(600):
+        alive = [p for p in workers if Path(f"/proc/{p}").exists() and "Z" not in _state(p)]
+        if not alive:
+            break
+        time.sleep(0.1)
+    assert not alive, f"worker(s) {alive} outlived the killed report"
+
+
+def _state(pid: int) -> str:
+    try:
+        return next(line for line in Path(f"/proc/{pid}/status").read_text().splitlines() if line.startswith("State"))
+    except (OSError, StopIteration):
+        return "Z"
+
+
 # --- the partial folder of a sweep ----------------------------------------------------------------------------
 
 

@@ -12,6 +12,7 @@ import gc
 import importlib
 import multiprocessing
 import os
+import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
@@ -196,7 +197,8 @@ def run_tasks(tasks, out: Path, jobs: int, kernel: str = "auto"):
             gc.set_threshold(*threshold)
         queue.check_empty()
         return
-    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_headless) as pool:
+    with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_headless,
+                             initargs=(os.getpid(),)) as pool:
         running = {}
         try:
             while True:
@@ -289,10 +291,14 @@ def _notebook_page(path: Path, folder: Path, kernel: str):
     return pages[0] if pages else NotebookPage(path, html, time.perf_counter() - start, None, "cache")
 
 
-def _headless() -> None:
+def _headless(parent: int | None = None) -> None:
     """Start a worker: figures drawn off-screen; the warning filters a forked notebook kernel starts with; no RFC
     3987 grammar built for nbformat's validator (`forked_kernel.skip_iri_grammar`: 0.9 s per worker); the
-    collector's `COLLECTOR_THRESHOLD`."""
+    collector's `COLLECTOR_THRESHOLD`; and a watch that ends the worker with its parent, the report of pid `parent`
+    (`_exit_with_parent`: given by the report, since a worker killed while it starts is re-parented before this runs).
+    """
+    if parent is not None:
+        threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True, name="exit-with-parent").start()
     from ..report import forked_kernel  # imported first, so it records the interpreter's filters
 
     forked_kernel.skip_iri_grammar()
@@ -301,6 +307,22 @@ def _headless() -> None:
     import matplotlib
 
     matplotlib.use("Agg")
+
+
+def _exit_with_parent(parent: int, period: float = 0.5) -> None:
+    """End this worker once its parent is gone: a report killed outright (``kill -9``) cannot shut its pool down,
+    and each worker would otherwise wait forever (hundreds of MB each), re-parented to init.
+
+    Parameters
+    ----------
+    parent : int
+        The pid of the report that started the worker.
+    period : float
+        How often to look, s.
+    """
+    while os.getppid() == parent:
+        time.sleep(period)
+    os._exit(1)
 
 
 def run_task(kind: str, name: str, out: str, kernel: str = "auto"):
