@@ -297,9 +297,11 @@ def _headless(parent: int | None = None) -> None:
     collector's `COLLECTOR_THRESHOLD`; and a watch that ends the worker with its parent, the report of pid `parent`
     (`_exit_with_parent`: given by the report, since a worker killed while it starts is re-parented before this runs).
     """
-    if parent is not None:
-        threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True, name="exit-with-parent").start()
     from ..report import forked_kernel  # imported first, so it records the interpreter's filters
+
+    if parent is not None:  # sleeps and reads getppid only: forking a notebook's kernel beside it is safe
+        forked_kernel.fork_safe(threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True,
+                                                 name="exit-with-parent")).start()
 
     forked_kernel.skip_iri_grammar()
     gc.set_threshold(*COLLECTOR_THRESHOLD)

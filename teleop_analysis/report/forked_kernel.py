@@ -33,6 +33,7 @@ import os
 import signal
 import sys
 import tempfile
+import threading
 import warnings
 from pathlib import Path
 
@@ -64,8 +65,30 @@ def skip_iri_grammar() -> None:
     sys.modules.setdefault(IRI_GRAMMAR, None)
 
 
+_FORK_SAFE: list = []
+"""Threads known to hold no lock a forked child could need (`fork_safe`)."""
+
+
+def fork_safe(thread: threading.Thread) -> threading.Thread:
+    """Let `available` ignore `thread`: one that only sleeps and makes system calls, holding no lock.
+
+    Parameters
+    ----------
+    thread : threading.Thread
+        E.g. a report worker's watch on its parent (`teleop_analysis.cli.tasks`): ``time.sleep`` and
+        ``os.getppid`` in a loop. A forked child has only the thread that forked, so it does not run there.
+
+    Returns
+    -------
+    threading.Thread
+        The same thread.
+    """
+    _FORK_SAFE.append(thread)
+    return thread
+
+
 def available() -> bool:
-    """Whether `execute` can run here: Linux, and this process runs one thread.
+    """Whether `execute` can run here: Linux, and this process runs one thread (besides those `fork_safe` names).
 
     Returns
     -------
@@ -77,9 +100,10 @@ def available() -> bool:
     if not hasattr(os, "fork"):
         return False
     try:
-        return len(os.listdir("/proc/self/task")) == 1  # native threads too (BLAS, casadi), not only Python's
+        tasks = len(os.listdir("/proc/self/task"))  # native threads too (BLAS, casadi), not only Python's
     except OSError:
         return False
+    return tasks == 1 + sum(1 for t in _FORK_SAFE if t.is_alive())
 
 
 def preload(nb) -> None:
