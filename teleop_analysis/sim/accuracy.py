@@ -198,12 +198,12 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
             mine = attempt.plan.method.options()
             theirs = richer.plan.method.options()
             changed = ", ".join(f"{k} = {v}" for k, v in theirs.items() if mine.get(k) != v)
-            if theirs.get("subdivide", 1) > mine.get("subdivide", 1):  # the same order on every step halved
-                p_low = attempt.plan.method.min_order
-                gain = 2.0 ** p_low / (2.0 ** p_low - 1.0)
-                what = f"every step split in two ({changed}; order {p_low}): (x - x_split) {gain:.4g}"
+            gain = attempt.plan.method.mesh_partner_gain()
+            if gain != 1.0:  # the same order on every step halved
+                what = (f"every step split in two ({changed}; order {attempt.plan.method.min_order}): (x - x_split) "
+                        f"{gain:.4g}")
             else:  # a higher order on the same mesh: its difference is the run's error
-                gain, what = 1.0, f"{changed} (higher order): max |x - x_richer|"
+                what = f"{changed} (higher order): max |x - x_richer|"
             diff = (fine_r - rich_s) * gain
             diff = np.where(np.abs(diff) < floor, floor, diff)
             est_r = float(np.max(np.abs(diff), initial=0.0))

@@ -27,7 +27,7 @@ from ..scenario.graph import Graph
 from ..scenario.system import LinearDelaySystem, exact_rational
 
 __all__ = ["linear_matrices", "adjacency_matrices", "node_rates", "assemble", "stamp_functions", "graph_links",
-           "exact_matrices", "exact_system", "MAX_EXACT_STATES"]
+           "exact_links", "exact_matrices", "as_system", "exact_system", "MAX_EXACT_STATES"]
 
 MAX_EXACT_STATES = 2000
 """Largest network assembled as exact dense matrices (``n^2`` rationals per distinct delay: 4 million at the limit,
@@ -199,13 +199,63 @@ def exact_system(graph: Graph) -> LinearDelaySystem:
         raise ValueError(f"an exact system of {n:,} nodes would hold {n * n:,} rationals per delay, beyond the limit "
                          f"of {MAX_EXACT_STATES:,} nodes: split identical robots off on the graph "
                          "(teleop_analysis.spectrum.reduce_identical), or use the floating-point spectrum")
+    links, anchors = exact_links(graph)
+    return as_system(*exact_matrices(n, links, anchors), graph.names, coordinate_system_name(graph.names))
+
+
+def exact_links(graph: Graph) -> tuple[list, list]:
+    """`graph_links` in exact rationals: ``[(to, from, K, T)]`` and the anchors, each distinct number converted once.
+
+    Parameters
+    ----------
+    graph : Graph
+        Constant delays only; a float is the rational it writes (``0.1`` is 1/10).
+
+    Returns
+    -------
+    links : list of (int, int, Fraction, Fraction)
+    anchors : list of Fraction
+        One per node.
+
+    Notes
+    -----
+    The links of eqs. (25)-(27) of Palafox & Spong (10^5 robots share a few numbers: each is converted once).
+    """
     to, frm, gains, delays, anchors = graph_links(graph)
-    links = [(t, f, exact_rational(g, "gain"), exact_rational(d, "delay"))
-             for t, f, g, d in zip(to, frm, gains, delays)]
-    a0, by_delay = exact_matrices(n, links, [exact_rational(a, "anchor") for a in anchors])
+    exact: dict = {}
+
+    def rational(v, what):
+        if (what, v) not in exact:
+            exact[what, v] = exact_rational(v, what)
+        return exact[what, v]
+
+    links = [(t, f, rational(g, "gain"), rational(d, "delay")) for t, f, g, d in zip(to, frm, gains, delays)]
+    return links, [rational(a, "anchor") for a in anchors]
+
+
+def as_system(a0: list, by_delay: dict, names, name: str) -> LinearDelaySystem:
+    """The `LinearDelaySystem` of `exact_matrices`' output: one matrix per distinct delay, sorted.
+
+    Parameters
+    ----------
+    a0 : list of list of Fraction
+    by_delay : dict of Fraction to list of list of Fraction
+    names : sequence of str
+        One label per state.
+    name : str
+        What the system is.
+
+    Returns
+    -------
+    LinearDelaySystem
+
+    Notes
+    -----
+    One coordinate of eqs. (25)-(27) of Palafox & Spong (or a network given by its adjacency).
+    """
     keys = sorted(by_delay)
     return LinearDelaySystem(tuple(map(tuple, a0)), tuple(tuple(map(tuple, by_delay[t])) for t in keys), tuple(keys),
-                             tuple(graph.names), coordinate_system_name(graph.names))
+                             tuple(names), name)
 
 
 def linear_matrices(graph: Graph) -> tuple[np.ndarray, list[tuple[float, np.ndarray]]]:

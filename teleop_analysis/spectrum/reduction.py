@@ -44,7 +44,7 @@ from functools import cached_property
 from ..scenario.graph import Graph
 from ..scenario.system import LinearDelaySystem, exact_rational
 from ..model.linear_network import coordinate_system_name
-from .assembly import MAX_EXACT_STATES, exact_matrices, exact_system, graph_links, stamp_functions
+from .assembly import MAX_EXACT_STATES, as_system, exact_links, exact_matrices, exact_system, stamp_functions
 
 __all__ = ["ReductionStep", "Reduction", "twin_groups", "leaf_groups", "reduce_identical", "reduce_graph",
            "interchangeable_classes"]
@@ -339,30 +339,19 @@ def _leaf_pass(graph: Graph, found: list) -> tuple[LinearDelaySystem, list[Reduc
         raise ValueError(f"{len(kept):,} nodes are left after splitting off identical leaves, beyond the limit of "
                          f"{MAX_EXACT_STATES:,} for an exact system: use the floating-point spectrum")
     idx = {k: i for i, k in enumerate(kept)}
-    to, frm, gains, delays, anchors = graph_links(graph)
+    every, anchors = exact_links(graph)
     # Q M W: a kept row reads the kept columns (a hub reads a group's representative once, but every robot of the
     # group adds to its own rate); a representative's row is its group's sum, whose n_g equal links to the hub add
     # up, while its own rate stays one robot's (Q M W keeps the representative's column only)
-    exact: dict = {}  # each distinct number converted once (10^5 robots share a few)
-
-    def rational(v, what):
-        key = (what, v)
-        if key not in exact:
-            exact[key] = exact_rational(v, what)
-        return exact[key]
-
-    links = [(idx[t], idx.get(f), rational(g, "gain"), rational(d, "delay"))
-             for t, f, g, d in zip(to, frm, gains, delays) if t in idx]
-    a0, by_delay = exact_matrices(len(kept), links, [rational(anchors[k], "anchor") for k in kept])
+    links = [(idx[t], idx.get(f), g, d) for t, f, g, d in every if t in idx]
+    a0, by_delay = exact_matrices(len(kept), links, [anchors[k] for k in kept])
     for a, k in enumerate(kept):
         scale = len(rows_of.get(k, (k,)))
         if scale > 1:
             for m in (a0, *by_delay.values()):
                 m[a] = [v * scale if b != a else v for b, v in enumerate(m[a])]
-    keys = sorted(by_delay)
-    reduced_names = tuple("+".join(names[r] for r in rows_of.get(k, (k,))) for k in kept)
-    system = LinearDelaySystem(tuple(map(tuple, a0)), tuple(tuple(map(tuple, by_delay[t])) for t in keys),
-                               tuple(keys), reduced_names, coordinate_system_name(names))
+    reduced_names = ["+".join(names[r] for r in rows_of.get(k, (k,))) for k in kept]
+    system = as_system(a0, by_delay, reduced_names, coordinate_system_name(names))
     step = ReductionStep(tuple(g for g, _ in found), tuple((root,) * (len(g) - 1) for g, root in found))
     return system, [step]
 

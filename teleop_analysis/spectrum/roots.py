@@ -26,7 +26,7 @@ import numpy as np
 from ..scenario.errors import GraphAssumptionError
 from ..scenario.graph import Graph
 from ..scenario.system import LinearDelaySystem, exact_rational
-from .assembly import MAX_EXACT_STATES, exact_matrices, exact_system, linear_matrices
+from .assembly import MAX_EXACT_STATES, as_system, exact_matrices, exact_system, linear_matrices
 from .reduction import Reduction, leaf_groups, reduce_graph
 
 __all__ = [
@@ -336,9 +336,7 @@ def system_from_adjacency(gains, delays, anchors=None, names=None) -> LinearDela
     links = [(int(a), int(b), exact_rational(float(k[a, b]), "gains"), exact_rational(float(t[a, b]), "delays"))
              for a, b in zip(to, frm)]
     a0, by_delay = exact_matrices(n, links, [exact_rational(float(v), "anchors") for v in anc])
-    keys = sorted(by_delay)
-    return LinearDelaySystem(tuple(map(tuple, a0)), tuple(tuple(map(tuple, by_delay[d])) for d in keys), tuple(keys),
-                             tuple(names) if names is not None else (), "a network given by its adjacency")
+    return as_system(a0, by_delay, names if names is not None else (), "a network given by its adjacency")
 
 
 def _float_view(system, delay_scale: float = 1.0, reduce: bool = True) -> _FloatSystem:

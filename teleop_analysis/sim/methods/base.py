@@ -136,6 +136,16 @@ class Method:
         """
         return None
 
+    def mesh_partner_gain(self) -> float:
+        """What the difference from `mesh_partner`'s run is multiplied by to estimate this run's error.
+
+        Returns
+        -------
+        float
+            1 here: a partner of higher order on the same mesh is far more accurate, so the difference is the error.
+        """
+        return 1.0
+
     def check(self, model, grid, stable=None) -> None:
         """Refuse a model or grid this method cannot run, naming the rule (level, stability).
 

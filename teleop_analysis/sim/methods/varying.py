@@ -185,6 +185,16 @@ class Varying(Method):
         """
         return dataclasses.replace(self, subdivide=2 * self.subdivide) if 2 * self.subdivide <= 16 else None
 
+    def mesh_partner_gain(self) -> float:
+        """``2^p / (2^p - 1)`` with the least order ``p``: the partner halves every step at the same order.
+
+        Returns
+        -------
+        float
+            16/15 for order 4.
+        """
+        return 2.0 ** self.min_order / (2.0 ** self.min_order - 1.0)
+
     def graded_around(self, points: np.ndarray, orders: np.ndarray) -> np.ndarray:
         """The breakpoints the mesh is graded around (here ``t = 0`` only; see `grading`).
 

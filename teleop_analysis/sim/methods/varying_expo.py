@@ -138,6 +138,15 @@ class VaryingExpo(Varying):
         """
         return dataclasses.replace(self, degree=self.degree + 2) if self.degree + 2 <= 12 else None
 
+    def mesh_partner_gain(self) -> float:
+        """1: the partner is two orders higher on the same mesh, so the difference is the run's error.
+
+        Returns
+        -------
+        float
+        """
+        return 1.0
+
     @property
     def dense_order(self) -> int:
         """The order of the dense past, ``q + 1``: the grading after ``t = 0`` is designed for it."""
