@@ -222,15 +222,12 @@ def exact_links(graph: Graph) -> tuple[list, list]:
     The links of eqs. (25)-(27) of Palafox & Spong (10^5 robots share a few numbers: each is converted once).
     """
     to, frm, gains, delays, anchors = graph_links(graph)
-    exact: dict = {}
 
-    def rational(v, what):
-        if (what, v) not in exact:
-            exact[what, v] = exact_rational(v, what)
-        return exact[what, v]
+    def exact(values, what):
+        table = {v: exact_rational(v, what) for v in set(values)}
+        return [table[v] for v in values]
 
-    links = [(t, f, rational(g, "gain"), rational(d, "delay")) for t, f, g, d in zip(to, frm, gains, delays)]
-    return links, [rational(a, "anchor") for a in anchors]
+    return list(zip(to, frm, exact(gains, "gain"), exact(delays, "delay"))), exact(anchors, "anchor")
 
 
 def as_system(a0: list, by_delay: dict, names, name: str) -> LinearDelaySystem:
