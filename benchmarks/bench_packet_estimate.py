@@ -3,9 +3,9 @@
 The network of ``bench_tolerance.py`` (the linear network (25)-(27) of Fig. 4, K = 10 1/s, N robots, t in [0, 10] s)
 through its packet channel (samples every 0.04 s, latency 0.3 s + jitter 0.1 s, 20 % lost), run by ``varying-expo``
 at several steps, each against the same method at ``0.05 / 64`` s. Where the runs at h and 2h share most of their
-mesh (the arrivals), Richardson's estimate sees only the part of the error that shrinks with h; the estimate then
-also runs the same mesh at degree q + 2 (``error_estimate_mesh``) and keeps the larger. This prints the estimate
-beside the true error::
+mesh (the arrivals), Richardson's estimate sees only the part of the error that shrinks with h; the estimate is
+then the same mesh at degree q + 2 (``error_estimate_mesh``), which refines every step of it. This prints the
+estimate beside the true error::
 
     .venv/bin/python benchmarks/bench_packet_estimate.py --robots 30
 """

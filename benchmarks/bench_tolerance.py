@@ -17,17 +17,23 @@ seed 1), constant history, t in [0, 10] s (`--horizon`). Every link's delay, bot
 Accuracy: the max error over [0, 10] s, both coordinates, every 0.05 s, against a converged reference: ours
 (``varying-expo``) at a step 4 times below the finest timed one, its own error estimate printed, and checked
 against ``varying`` (RK4, an independent step) at 1.25 ms. Timing: the run alone (the plan built and prepared
-apart, as JiTCDDE's compile), CPU time of this process (the machine is shared), the fastest of up to 5 repeats; "with
-estimate" adds the error estimate's runs at 2h and 4h that `teleop_analysis.sim.simulate` makes (their builds apart
-too). Our steps are any that divide the saving interval 0.05 s (``--steps``), not only halvings. JiTCDDE at its
-best: ``compile_C(do_cse=True)`` (without where its cse fails on a ``Piecewise``),
-``set_integration_parameters(rtol=atol=tol, min_step=1e-16)``, tolerances 1e-6 to 1e-10 (half decades below 1e-8,
-as our steps between halvings), two starts (its ``step_on_discontinuities`` refuses time-dependent delays):
-``adjust_diff()``, and "stepped", the loop of ``step_on_discontinuities`` driven through every breakpoint our method
-tracks (to order 4); a table is a symengine ``Piecewise`` in t, a packet channel the ``Piecewise`` of its held send
-times. For each target accuracy, each solver's fastest setting that reaches it is compared, and at 1.5 times
-JiTCDDE's least error where it does not reach a target;
-every ratio is of runs in this one process.
+apart, as JiTCDDE's compile), CPU time of this process (the machine is shared), the fastest of up to 5 repeats;
+"with estimate" adds the error estimate's runs that `teleop_analysis.sim.simulate` makes (at 2h and 4h, or the
+same mesh at degree q + 2 where the breakpoints set the mesh; their builds apart too). Our steps are any that
+divide the saving interval 0.05 s (``--steps``), not only halvings.
+
+JiTCDDE at its best: ``compile_C(do_cse=True)``, ``set_integration_parameters(rtol=atol=tol, min_step=1e-16)``,
+tolerances 1e-6 to 1e-10 (half decades below 1e-8, as our steps between halvings), two starts (its
+``step_on_discontinuities`` refuses time-dependent delays): ``adjust_diff()``, and "stepped", the loop of
+``step_on_discontinuities`` driven through every breakpoint our method tracks (to order 4). A table is a symengine
+``Piecewise`` in t. A packet channel is the held send time ``s(t)`` of each direction (``y(j, s(t))``), a
+``Piecewise`` over that direction's arrivals nested as a balanced binary tree, compiled with ``simplify=False``
+(JiTCDDE's default, sympy's simplify for n <= 10, did not finish in 10 minutes on it) and without cse, which fails
+on a ``Piecewise`` (sympy rebuilds its conditions as helpers). Measured at N = 3 (tol 1e-8, stepped): the tree
+0.14 s, one flat ``Piecewise`` 0.18 s, a Python callback per direction (``callback_functions``) 1.35 s.
+
+For each target accuracy, each solver's fastest setting that reaches it is compared, and at 1.5 times JiTCDDE's
+least error where it does not reach a target; every ratio is of runs in this one process.
 """
 
 from __future__ import annotations
@@ -107,12 +113,32 @@ def _ours(net, method, h):
             partners.append(pp)
         except ValueError:
             pass
+    richer = plan.method.mesh_partner()  # the same mesh at a higher order, run where the breakpoints set the mesh
+    if richer is not None:
+        build_plan(model, settings.replace(method=richer, choose_step=False)).prepare()
     x0 = inputs.initial_state(model)
     p = np.array(model.parameter_values, dtype=float)
     run, _ = _cpu_best(lambda: plan.run(x0, p, lambda *a: None))
     both, res = _cpu_best(lambda: simulate(net, settings))
     values = np.stack([res.outputs[k] for k in res.nodes], 1).reshape(len(res.times), -1)
     return setup, run, both, values, res.info
+
+
+def _held_send_time(channel, t):
+    """A packet channel's held send time ``s(t)`` (``T(t) = t - s(t)``) as a symengine ``Piecewise`` in `t`, nested
+    as a balanced binary tree over the channel's own arrivals (`delay_signal`): a lookup costs ~log2(arrivals)
+    comparisons in JiTCDDE's C code, where one flat ``Piecewise`` costs one per arrival passed."""
+    from symengine import Lt, Piecewise
+
+    ev_t, ev_s = delay_signal(channel)._events(T_END + 1.0)
+
+    def tree(lo, hi):  # s(t) on [ev_t[lo], ev_t[hi]): sample lo, ..., hi - 1
+        if hi - lo == 1:
+            return float(ev_s[lo])
+        mid = (lo + hi) // 2
+        return Piecewise((tree(lo, mid), Lt(t, float(ev_t[mid]))), (tree(mid, hi), True))
+
+    return tree(0, len(ev_t))
 
 
 def _jitcdde(graph, name, delay):
@@ -131,25 +157,22 @@ def _jitcdde(graph, name, delay):
                     times, values = TABLE
                     pieces = [(t - v, Lt(t, b)) for v, b in zip(values[:-1], times[1:])] + [(t - values[-1], True)]
                     tau = Piecewise(*pieces)
-                else:  # the held send time s(t) of this direction's packets (T(t) = t - s(t))
-                    arrivals = np.arange(0.0, T_END + 1.0, 0.001)
-                    sends = arrivals - delay_signal(T)(arrivals)
-                    jumps = np.flatnonzero(np.diff(sends)) + 1
-                    pieces = [(float(sends[0]), Lt(t, float(arrivals[jumps[0]])))] if jumps.size else []
-                    for a, b in zip(jumps, list(jumps[1:]) + [None]):
-                        cond = Lt(t, float(arrivals[b])) if b is not None else True
-                        pieces.append((float(sends[a]), cond))
-                    tau = Piecewise(*pieces)
+                else:  # the held send time s(t) of this direction's packets
+                    tau = _held_send_time(T, t)
                 expr = expr + gain * y(2 * names.index(j) + c, tau)
             f.append(expr)
+    # sympy's simplify (JiTCDDE's default for n <= 10) does not finish on a packet channel's Piecewise in 10 min
+    extra = {"simplify": False} if name == "packet" else {}
     t0 = time.perf_counter()
     dde = jitcdde(f, verbose=False, max_delay=1.5)
     try:
-        dde.compile_C(do_cse=True, verbose=False)
+        if name == "packet":  # sympy's cse fails on a Piecewise (below): not tried on the large ones
+            raise TypeError("Piecewise")
+        dde.compile_C(do_cse=True, verbose=False, **extra)
         cse = True
     except TypeError:  # sympy's cse rebuilds a Piecewise's conditions as helpers, which Piecewise refuses
         dde = jitcdde(f, verbose=False, max_delay=1.5)
-        dde.compile_C(do_cse=False, verbose=False)
+        dde.compile_C(do_cse=False, verbose=False, **extra)
         cse = False
     return dde, time.perf_counter() - t0, cse
 
@@ -244,8 +267,7 @@ def main(argv=None):
     ap.add_argument("--targets", type=float, nargs="+", default=list(TARGETS))
     ap.add_argument("--steps", type=float, nargs="+", default=[0.05, 0.025, 0.0125, 0.00625],
                     help="our steps (s); the reference is at a quarter of the last")
-    ap.add_argument("--no-jitcdde", action="store_true", help="ours only (the packet channel's Piecewise of a few "
-                    "hundred held send times per link did not compile in 10 minutes)")
+    ap.add_argument("--no-jitcdde", action="store_true", help="ours only")
     ap.add_argument("--jitc-limit", type=float, default=120.0,
                     help="seconds: stop tightening JiTCDDE's tolerance once a run set takes longer")
     ap.add_argument("--jitc-tolerances", type=float, nargs="+", default=list(TOLERANCES),
@@ -253,7 +275,7 @@ def main(argv=None):
     ap.add_argument("--jitc-starts", nargs="+", choices=["adjust_diff", "stepped"], default=["adjust_diff", "stepped"],
                     help="JiTCDDE's starts (adjust_diff stops at 1e-5 to 1e-7 on these networks)")
     ap.add_argument("--horizon", type=float, default=T_END,
-                    help="s (default 10); a packet channel's JiTCDDE Piecewise grows with it (one piece per arrival)")
+                    help="s (default 10); a packet channel's JiTCDDE Piecewise grows with it (one leaf per arrival)")
     args = ap.parse_args(argv)
     _set_horizon(args.horizon)
     t0 = time.perf_counter()

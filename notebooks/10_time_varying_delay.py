@@ -151,8 +151,9 @@ for name, ds in studies.items():
 # %% [markdown]
 # A point whose packets are most of the mesh (the loss-free channel: an arrival every 0.04 s against a step of
 # 0.01 s) shares that mesh with its Richardson partners, which then see only the part of the error that shrinks
-# with the step. Its estimate therefore also runs the same mesh at degree $q + 2$ and keeps the larger of the two;
-# a method without such a partner would leave "met" undecided there, and the line above would count it so.
+# with the step. Its estimate is therefore the same mesh at degree $q + 2$, which refines every step and so sees the
+# whole error; a method without such a partner would leave "met" undecided there, and the line above would count it
+# so.
 
 # %% [markdown]
 # ## Section V through the lossy channel

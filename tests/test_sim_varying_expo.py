@@ -97,8 +97,8 @@ def test_the_unicycle_level_and_a_bad_degree_are_refused():
 def test_where_breakpoints_set_the_mesh_the_estimate_takes_the_same_mesh_at_a_higher_degree():
     """A packet channel's arrivals are most of the mesh on a stiff network: the runs at h and 2h share them, and
     Richardson sees only the error that shrinks with h (at N = 30 it measured 1e-10 to 1e-13 against a true 2.2e-8,
-    benchmarks/README.md). The estimate then also runs the same mesh at degree q + 2 and keeps the larger: against a
-    reference at h / 16 and degree 8, it is within a factor 3 of the true error (the richer run's own error is
+    benchmarks/README.md). The estimate is then the same mesh at degree q + 2, instead of the runs at 2h and 4h:
+    against a reference at h / 16 and degree 8, it is within a factor 3 of the true error (the richer run's own error is
     two orders smaller; measured here 1.849e-10 against 1.848e-10)."""
     packet = PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1)
     net = _net(packet, 6)
@@ -121,6 +121,29 @@ def test_where_breakpoints_set_the_mesh_the_estimate_takes_the_same_mesh_at_a_hi
     assert "breakpoints set most of the mesh" in alone.info["error_estimate_caveat"]
     assert VaryingExpo(degree=11).mesh_partner() is None and VaryingExpo(degree=6).mesh_partner().degree == 8
     assert VaryingLobatto(subdivide=16).mesh_partner() is None and Varying().mesh_partner().subdivide == 2
+
+
+def test_where_breakpoints_set_the_mesh_only_the_mesh_partner_runs(monkeypatch):
+    """There the runs at 2h and 4h would cost almost a run each and see only part of the error, so the estimate runs
+    the method's partner on the same mesh alone; on a smooth delay it runs Richardson's 2h and 4h and no partner."""
+    from teleop_analysis.sim import accuracy
+
+    runs = []
+    real = accuracy._attempt
+
+    def counted(model, settings, *args):
+        runs.append((settings.step, settings.method))
+        return real(model, settings, *args)
+
+    monkeypatch.setattr(accuracy, "_attempt", counted)
+    packet = PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1)
+    res = simulate(_net(packet, 6), Settings(horizon=1.0, step=0.05, method="varying-expo"))
+    assert [step for step, _ in runs] == [0.05, 0.05], runs  # the run and its partner at degree 8, nothing at 2h, 4h
+    assert runs[1][1].degree == runs[0][1].degree + 2
+    assert res.info["error_method"].startswith("the same mesh (h = 0.05 s) with degree = 8")
+    runs.clear()
+    simulate(_net(SINE, 2), Settings(horizon=1.0, step=0.01, method="varying-expo"))
+    assert [step for step, _ in runs] == [0.01, 0.02, 0.04], runs
 
 
 def test_the_weights_of_values_met_before_come_from_the_cache_and_equal_fresh_ones(monkeypatch):

@@ -12,12 +12,13 @@ order they show, ``log2(|x_2h - x_4h| / |x_h - x_2h|)``, kept within ``[1, max_o
 the method's least measured order (`Method.min_order`) where ``4 h`` is not allowed or the differences are at
 round-off. (A method's order on a stiff network can be below its order on smooth problems: measured, the estimate
 follows it.) Where the run at ``2 h`` takes more than `SHARED_MESH` of the steps of the run at ``h`` (a packet
-channel's arrivals set the mesh), the error that does not shrink with ``h`` is invisible to Richardson: a method
-with a partner on that mesh (`Method.mesh_partner`: ``varying-expo`` at degree ``q + 2``, the error its difference;
-``varying`` and ``varying-lobatto`` with every step of the mesh split in two, the error ``(x - x_split) 2^p / (2^p -
-1)``) then runs it too, and the larger of the two estimates is kept (``error_estimate_mesh`` says so); a method
-without one carries a caveat in ``Results.info`` (``error_estimate_caveat``), and its tolerance verdict is
-undecided. Where
+channel's arrivals set the mesh), the error that does not shrink with ``h`` is invisible to Richardson. The run at
+``2 h`` is then only built, to count its steps, and a method with a partner on that mesh (`Method.mesh_partner`:
+``varying-expo`` at degree ``q + 2``, the error its difference; ``varying`` and ``varying-lobatto`` with every step
+of the mesh split in two, the error ``(x - x_split) 2^p / (2^p - 1)``) runs it instead of the runs at ``2 h`` and
+``4 h``: it refines every step of the mesh, so it sees the whole error (``error_estimate_mesh`` says so). A method
+without one runs Richardson and carries a caveat in ``Results.info`` (``error_estimate_caveat``), and its tolerance
+verdict is undecided. Where
 ``2 h`` is not allowed (it does not divide a delay, is longer than the smallest one, or an explicit method is
 unstable at it) the partner is the run at ``h / 2``, and the
 estimate ``(x_h - x_{h/2}) 2^p / (2^p - 1)`` with the least order. The partners cost three quarters of a run (twice
@@ -155,10 +156,16 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
     """
     settings, plan = attempt.settings, attempt.plan
     method = plan.method
-    order = max(1, int(method.min_order))
     t0 = time.perf_counter()
-    coarse = partner if partner is not None else _partner(model, attempt, x0, p, check_for, 2.0)
     floor = _roundoff(attempt)
+    shared = _shared_mesh(model, attempt, partner)
+    richer = _mesh_partner(model, attempt, x0, p, check_for) if shared else None
+    if richer is not None:  # the mesh partner sees the whole error; runs at 2h and 4h would see only a part of it
+        info = _mesh_estimate(attempt, richer, floor, shared)
+        info["error_estimate_seconds"] = time.perf_counter() - t0
+        return info, None
+    order = max(1, int(method.min_order))
+    coarse = partner if partner is not None else _partner(model, attempt, x0, p, check_for, 2.0)
     if coarse is not None:
         fine_s, coarse_s = _common(attempt, coarse)
         order, measured = _measured_order(model, attempt, coarse, coarser, x0, p, check_for, floor, order,
@@ -185,36 +192,56 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
     info = {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
             "tolerance_met": bool(ratio <= 1.0), "error_method": how,
             "error_estimate_seconds": time.perf_counter() - t0}
-    if coarse is not None and coarse.steps > SHARED_MESH * attempt.steps:
-        shared = (f"the run at 2h took {coarse.steps} steps against {attempt.steps} at h: the delays' breakpoints "
-                  "set most ")
-        richer = _mesh_partner(model, attempt, x0, p, check_for)
-        if richer is None:
-            info["error_estimate_caveat"] = (
-                shared + "of the mesh, which no step changes, so the estimate sees only the part of the error that "
-                "shrinks with h (it can be far below the error: measured 200x on a packet channel at N = 30)")
-        else:
-            fine_r, rich_s = _common(attempt, richer)
-            mine = attempt.plan.method.options()
-            theirs = richer.plan.method.options()
-            changed = ", ".join(f"{k} = {v}" for k, v in theirs.items() if mine.get(k) != v)
-            gain = attempt.plan.method.mesh_partner_gain()
-            if gain != 1.0:  # the same order on every step halved
-                what = (f"every step split in two ({changed}; order {attempt.plan.method.min_order}): (x - x_split) "
-                        f"{gain:.4g}")
-            else:  # a higher order on the same mesh: its difference is the run's error
-                what = f"{changed} (higher order): max |x - x_richer|"
-            diff = (fine_r - rich_s) * gain
-            diff = np.where(np.abs(diff) < floor, floor, diff)
-            est_r = float(np.max(np.abs(diff), initial=0.0))
-            ratio_r = error_ratio(diff, rich_s, settings.rtol, settings.atol)
-            info["error_estimate_mesh"] = (
-                shared + f"of the mesh, so the estimate also takes the same mesh with {what} = {est_r:.2g}, and "
-                "the larger of the two is kept")
-            info["error_estimate"], info["error_ratio"] = max(est, est_r), max(ratio, ratio_r)
-            info["tolerance_met"] = bool(info["error_ratio"] <= 1.0)
-            info["error_estimate_seconds"] = time.perf_counter() - t0
+    if shared:  # and no partner on the mesh: Richardson sees only the part of the error that shrinks with h
+        info["error_estimate_caveat"] = (
+            shared + ", which no step changes, so the estimate sees only the part of the error that shrinks with h "
+            "(it can be far below the error: measured 200x on a packet channel at N = 30)")
     return info, coarse
+
+
+def _shared_mesh(model, attempt: Attempt, partner: Attempt | None) -> str:
+    """Why the delays' breakpoints set most of the mesh of `attempt` (the run at ``2 h`` would take more than
+    `SHARED_MESH` of its steps), or ``""``. The run at ``2 h`` is only built for its mesh, not run (a plan built
+    is cached, so Richardson reuses it where it runs)."""
+    mine = attempt.plan.info.get("mesh_steps", attempt.steps)
+    if partner is not None:
+        theirs = partner.plan.info.get("mesh_steps", partner.steps)
+    else:
+        try:
+            other = build_plan(model, _partner_settings(attempt, 2.0))
+        except ValueError:  # 2h is not allowed here: Richardson's partner is then h / 2, a mesh of its own
+            return ""
+        theirs = other.info.get("mesh_steps")
+        if theirs is None:  # a fixed grid: the run at 2h takes half the steps
+            return ""
+    if theirs <= SHARED_MESH * mine:
+        return ""
+    return (f"the run at 2h takes {theirs} steps against {mine} at h: the delays' breakpoints set most of the "
+            "mesh")
+
+
+def _mesh_estimate(attempt: Attempt, richer: Attempt, floor: float, shared: str) -> dict:
+    """The estimate from the run on the same mesh at a higher order, or with every step split (`Method.mesh_partner`,
+    its difference times `Method.mesh_partner_gain`), never below the round-off `floor`."""
+    settings, method = attempt.settings, attempt.plan.method
+    fine_r, rich_s = _common(attempt, richer)
+    mine, theirs = method.options(), richer.plan.method.options()
+    changed = ", ".join(f"{k} = {v}" for k, v in theirs.items() if mine.get(k) != v)
+    gain = method.mesh_partner_gain()
+    if gain != 1.0:  # the same order on every step halved
+        what = f"every step split in two ({changed}; order {method.min_order}): (x - x_split) {gain:.4g}"
+    else:  # a higher order on the same mesh: its difference is the run's error
+        what = f"{changed} (higher order): max |x - x_richer|"
+    diff = (fine_r - rich_s) * gain
+    diff = np.where(np.abs(diff) < floor, floor, diff)
+    est = float(np.max(np.abs(diff), initial=0.0))
+    ratio = error_ratio(diff, rich_s, settings.rtol, settings.atol)
+    return {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
+            "tolerance_met": bool(ratio <= 1.0),
+            "error_method": f"the same mesh (h = {attempt.plan.h:.6g} s) with {what}",
+            "error_estimate_mesh": (f"{shared}, so the estimate is the same mesh with {what} = {est:.2g}: it sees "
+                                    "the whole error, where runs at 2h and 4h would see only the part that shrinks "
+                                    "with h")}
 
 
 def _mesh_partner(model, attempt: Attempt, x0, p, check_for) -> Attempt | None:
@@ -329,15 +356,8 @@ def _attempt(model, settings, x0, p, check_for) -> Attempt:
 
 def _partner(model, attempt: Attempt, x0, p, check_for, factor: float) -> Attempt | None:
     """The same method at `factor` times the step, saved at points shared with `attempt`; None if not allowed."""
-    settings, plan = attempt.settings, attempt.plan
-    every = settings.save_every
-    if factor > 1:
-        every = every // 2 if every % 2 == 0 else every
-    else:
-        every = 2 * every
     try:
-        other = settings.replace(step=plan.h * factor, save_every=every, choose_step=False)
-        return _attempt(model, other, x0, p, check_for)
+        return _attempt(model, _partner_settings(attempt, factor), x0, p, check_for)
     except SimulationDivergedError:
         if factor < 1:
             raise
@@ -346,6 +366,14 @@ def _partner(model, attempt: Attempt, x0, p, check_for, factor: float) -> Attemp
         if factor < 1:
             raise
         return None
+
+
+def _partner_settings(attempt: Attempt, factor: float):
+    """The settings of `attempt` at `factor` times its step, saving at the points the two share."""
+    settings = attempt.settings
+    every = settings.save_every
+    every = (every // 2 if every % 2 == 0 else every) if factor > 1 else 2 * every
+    return settings.replace(step=attempt.plan.h * factor, save_every=every, choose_step=False)
 
 
 def _common(fine: Attempt, coarse: Attempt) -> tuple[np.ndarray, np.ndarray]:
