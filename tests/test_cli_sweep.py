@@ -123,7 +123,7 @@ def test_an_estimate_with_its_caveat_does_not_say_the_tolerances_are_met(tmp_pat
     expo = [*PACKETS_SETS, "--set", 'simulation.method="varying-expo"']
     assert main(["simulate", *expo, "--out", str(tmp_path / "e.npz")]) == 0
     text = capsys.readouterr().out
-    assert "so the estimate also takes the same mesh with degree = 8" in text and "undecided" not in text
+    assert "the same mesh at a higher order)" in text and "undecided" not in text
     split = [*PACKETS_SETS, "--set", 'simulation.method="varying-lobatto"']
     assert main(["simulate", *split, "--out", str(tmp_path / "l.npz")]) == 0
     text = capsys.readouterr().out

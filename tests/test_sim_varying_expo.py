@@ -103,16 +103,17 @@ def test_where_breakpoints_set_the_mesh_the_estimate_takes_the_same_mesh_at_a_hi
     packet = PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1)
     net = _net(packet, 6)
     res = simulate(net, Settings(horizon=1.0, step=0.05, method="varying-expo"))
-    assert "breakpoints set most of the mesh" in res.info["error_estimate_mesh"]
-    assert "degree = 8" in res.info["error_estimate_mesh"] and "error_estimate_caveat" not in res.info
+    assert res.info["error_method"].startswith("the same mesh (h = 0.05 s) with degree = 8")
+    assert "error_estimate_caveat" not in res.info
     ref = simulate(net, Settings(horizon=1.0, step=0.05 / 16, method=VaryingExpo(degree=8), save_every=16))
     true = max(float(np.abs(res.outputs[k] - ref.outputs[k]).max()) for k in res.nodes)
     assert true / 3 <= res.info["error_estimate"] <= 3 * true, (true, res.info["error_estimate"])
-    smooth = simulate(_net(SINE, 2), Settings(horizon=1.0, step=0.01, method="varying-expo"))
+    smooth = simulate(_net(SINE, 2), Settings(horizon=1.0, step=0.01, method="varying"))
     assert "error_estimate_caveat" not in smooth.info and "error_estimate_mesh" not in smooth.info
     # varying-lobatto (and varying) split every step of the mesh in two instead: order 4 there, so the run's error is
     # (x - x_split) 16 / 15; within the same factor 3 of the true error (measured 4.5e-5 against 4.5e-5)
     lobatto = simulate(net, Settings(horizon=1.0, step=0.05, method="varying-lobatto"))
+    assert "breakpoints set most of the mesh" in lobatto.info["error_estimate_mesh"]
     assert "subdivide = 2" in lobatto.info["error_estimate_mesh"] and "error_estimate_caveat" not in lobatto.info
     true = max(float(np.abs(lobatto.outputs[k] - ref.outputs[k]).max()) for k in lobatto.nodes)
     assert true / 3 <= lobatto.info["error_estimate"] <= 3 * true, (true, lobatto.info["error_estimate"])
@@ -123,9 +124,11 @@ def test_where_breakpoints_set_the_mesh_the_estimate_takes_the_same_mesh_at_a_hi
     assert VaryingLobatto(subdivide=16).mesh_partner() is None and Varying().mesh_partner().subdivide == 2
 
 
-def test_where_breakpoints_set_the_mesh_only_the_mesh_partner_runs(monkeypatch):
-    """There the runs at 2h and 4h would cost almost a run each and see only part of the error, so the estimate runs
-    the method's partner on the same mesh alone; on a smooth delay it runs Richardson's 2h and 4h and no partner."""
+def test_the_estimate_runs_the_mesh_partner_alone_where_it_is_the_methods_or_where_breakpoints_set_the_mesh(
+        monkeypatch):
+    """varying-expo's estimate is its partner on the same mesh on every run (`estimates_on_its_mesh`). varying runs
+    Richardson's 2h and 4h on a smooth delay, and its partner alone (every step split) where the breakpoints set the
+    mesh: there the runs at 2h and 4h would cost almost a run each and see only part of the error."""
     from teleop_analysis.sim import accuracy
 
     runs = []
@@ -142,8 +145,16 @@ def test_where_breakpoints_set_the_mesh_only_the_mesh_partner_runs(monkeypatch):
     assert runs[1][1].degree == runs[0][1].degree + 2
     assert res.info["error_method"].startswith("the same mesh (h = 0.05 s) with degree = 8")
     runs.clear()
-    simulate(_net(SINE, 2), Settings(horizon=1.0, step=0.01, method="varying-expo"))
+    smooth = simulate(_net(SINE, 2), Settings(horizon=1.0, step=0.01, method="varying-expo"))
+    assert [step for step, _ in runs] == [0.01, 0.01], runs
+    assert "error_estimate_mesh" not in smooth.info and "on every run" in smooth.info["error_method"]
+    runs.clear()
+    simulate(_net(SINE, 2), Settings(horizon=1.0, step=0.01, method="varying"))
     assert [step for step, _ in runs] == [0.01, 0.02, 0.04], runs
+    runs.clear()
+    split = simulate(_net(packet, 6), Settings(horizon=1.0, step=0.01, method="varying"))
+    assert [step for step, _ in runs] == [0.01, 0.01] and runs[1][1].subdivide == 2, runs
+    assert split.info["error_estimate_by"] == "the same mesh with every step split in two"
 
 
 def test_the_weights_of_values_met_before_come_from_the_cache_and_equal_fresh_ones(monkeypatch):

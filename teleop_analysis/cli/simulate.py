@@ -60,7 +60,8 @@ def run(args: argparse.Namespace) -> int:
             met = ("undecided (met by the estimate, which may lie far below the error here, see below; a "
                    "converged reference run would decide)" if info.get("tolerance_met") else "NOT met")
         print(f"  {'error estimate':<22} {info['error_estimate']:.2g} (error ratio {info['error_ratio']:.3g}: "
-              f"tolerances rtol {info['rtol']:g}, atol {info['atol']:g} {met}; Richardson from the runs at 2h, 4h)")
+              f"tolerances rtol {info['rtol']:g}, atol {info['atol']:g} {met}; "
+              f"{info.get('error_estimate_by', 'Richardson from the runs at 2h, 4h')})")
         for key in ("tolerance_note", "error_estimate_caveat", "error_estimate_mesh"):
             if info.get(key):
                 print(f"  {'':<22} {info[key]}")

@@ -4,9 +4,15 @@ Tolerance. ``settings.rtol`` and ``settings.atol`` ask of every saved state comp
 A run's *error ratio* is ``max |e| / (atol + rtol |x|)`` over its saved points and components, from the estimate
 ``e`` below; the run meets the tolerances when the ratio is at most 1.
 
-Estimate (Richardson). Every run of `teleop_analysis.sim.simulate` at step ``h`` is paired with runs of the same
-method at ``2 h`` and ``4 h``: the same grid with every other step left out (a time-varying delay's breakpoints stay
-on every one, since ``varying`` puts them on every mesh). At the saved points they share, the error of the run at
+Estimate on the same mesh. A method whose `Method.estimates_on_its_mesh` (``varying-expo``) pairs every run with
+its `Method.mesh_partner`, the same mesh at degree ``q + 2``: their difference is the run's error, whatever order
+runs at other steps would show (measured within 0.83 to 1.04 times the true error on every row of
+``benchmarks/README.md``, where Richardson's was 0.07 to 3.6 times it). Without a partner (``q >= 11``) it is
+estimated as below.
+
+Estimate (Richardson). Every other run of `teleop_analysis.sim.simulate` at step ``h`` is paired with runs of the
+same method at ``2 h`` and ``4 h``: the same grid with every other step left out (a time-varying delay's breakpoints
+stay on every one, since ``varying`` puts them on every mesh). At the saved points they share, the error of the run at
 ``h`` is ``(x_h - x_2h) / (2^p - 1)``, the leading term of its error, whose constant the runs measure; ``p`` is the
 order they show, ``log2(|x_2h - x_4h| / |x_h - x_2h|)``, kept within ``[1, max_order]`` (`Method.max_order`), or
 the method's least measured order (`Method.min_order`) where ``4 h`` is not allowed or the differences are at
@@ -146,7 +152,8 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
     -------
     info : dict
         ``error_estimate`` (the largest estimated error of a saved state, m or rad), ``error_ratio``,
-        ``tolerance_met``, ``error_method`` (how it was estimated), ``rtol``, ``atol``.
+        ``tolerance_met``, ``error_method`` (how it was estimated), ``error_estimate_by`` (the same, in a few words),
+        ``rtol``, ``atol``.
     partner : Attempt
         The coarse (``2 h``) partner run, or None when the partner was finer.
 
@@ -158,9 +165,11 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
     method = plan.method
     t0 = time.perf_counter()
     floor = _roundoff(attempt)
-    shared = _shared_mesh(model, attempt, partner)
-    richer = _mesh_partner(model, attempt, x0, p, check_for) if shared else None
-    if richer is not None:  # the mesh partner sees the whole error; runs at 2h and 4h would see only a part of it
+    on_mesh = method.estimates_on_its_mesh() and method.mesh_partner() is not None
+    shared = "" if on_mesh else _shared_mesh(model, attempt, partner)
+    richer = _mesh_partner(model, attempt, x0, p, check_for) if on_mesh or shared else None
+    if richer is not None:  # the mesh partner sees the whole error; where the breakpoints set the mesh runs at 2h
+        # and 4h would see only a part of it
         info = _mesh_estimate(attempt, richer, floor, shared)
         info["error_estimate_seconds"] = time.perf_counter() - t0
         return info, None
@@ -175,6 +184,7 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
         states = fine_s
         how = (f"Richardson: the run at h = {plan.h:.6g} s against the same method at 2h = {coarse.plan.h:.6g} s, "
                f"order {order:.3g} ({measured}): (x_h - x_2h) / {factor:.4g}")
+        by = "Richardson from the runs at 2h, 4h"
     else:
         factor = 2.0 ** order - 1.0
         finer = _partner(model, attempt, x0, p, check_for, 0.5)
@@ -183,6 +193,7 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
         states = finer_s
         how = (f"Richardson: the run at h = {plan.h:.6g} s against the same method at h/2 = {finer.plan.h:.6g} s "
                f"(order {order}; 2h is not allowed here): (x_h - x_h/2) {factor + 1:g} / {factor:g}")
+        by = "Richardson from the run at h/2"
     if float(np.max(np.abs(error), initial=0.0)) < floor:
         how += (f"; below the round-off of {attempt.steps} steps, {floor:.1e} (sqrt(steps) eps max |x|), which it "
                 "then is")
@@ -190,7 +201,7 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
     est = float(np.max(np.abs(error), initial=0.0))
     ratio = error_ratio(error, states, settings.rtol, settings.atol)
     info = {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
-            "tolerance_met": bool(ratio <= 1.0), "error_method": how,
+            "tolerance_met": bool(ratio <= 1.0), "error_method": how, "error_estimate_by": by,
             "error_estimate_seconds": time.perf_counter() - t0}
     if shared:  # and no partner on the mesh: Richardson sees only the part of the error that shrinks with h
         info["error_estimate_caveat"] = (
@@ -236,12 +247,18 @@ def _mesh_estimate(attempt: Attempt, richer: Attempt, floor: float, shared: str)
     diff = np.where(np.abs(diff) < floor, floor, diff)
     est = float(np.max(np.abs(diff), initial=0.0))
     ratio = error_ratio(diff, rich_s, settings.rtol, settings.atol)
-    return {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
-            "tolerance_met": bool(ratio <= 1.0),
-            "error_method": f"the same mesh (h = {attempt.plan.h:.6g} s) with {what}",
-            "error_estimate_mesh": (f"{shared}, so the estimate is the same mesh with {what} = {est:.2g}: it sees "
-                                    "the whole error, where runs at 2h and 4h would see only the part that shrinks "
-                                    "with h")}
+    info = {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
+            "tolerance_met": bool(ratio <= 1.0), "error_estimate_by": "the same mesh at a higher order"
+            if gain == 1.0 else "the same mesh with every step split in two",
+            "error_method": f"the same mesh (h = {attempt.plan.h:.6g} s) with {what}"}
+    if shared:
+        info["error_estimate_mesh"] = (f"{shared}, so the estimate is the same mesh with {what} = {est:.2g}: it sees "
+                                       "the whole error, where runs at 2h and 4h would see only the part that "
+                                       "shrinks with h")
+    else:
+        info["error_method"] += (" (the method's estimate on every run: it holds in and out of the range where "
+                                 "Richardson's runs at 2h and 4h show one order)")
+    return info
 
 
 def _mesh_partner(model, attempt: Attempt, x0, p, check_for) -> Attempt | None:

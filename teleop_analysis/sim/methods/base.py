@@ -136,6 +136,17 @@ class Method:
         """
         return None
 
+    def estimates_on_its_mesh(self) -> bool:
+        """Whether every run's error estimate is the `mesh_partner`'s run, not Richardson's runs at ``2 h`` and ``4 h``.
+
+        Returns
+        -------
+        bool
+            False here: the partner is run only where the delays' breakpoints set most of the mesh
+            (`teleop_analysis.sim.accuracy`).
+        """
+        return False
+
     def mesh_partner_gain(self) -> float:
         """What the difference from `mesh_partner`'s run is multiplied by to estimate this run's error.
 

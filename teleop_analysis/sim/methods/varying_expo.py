@@ -138,6 +138,25 @@ class VaryingExpo(Varying):
         """
         return dataclasses.replace(self, degree=self.degree + 2) if self.degree + 2 <= 12 else None
 
+    def estimates_on_its_mesh(self) -> bool:
+        """True: every run's estimate is its `mesh_partner` (degree ``q + 2``, the same mesh), not Richardson.
+
+        Returns
+        -------
+        bool
+            True.
+
+        Notes
+        -----
+        On the linear network (25)-(27) of Palafox & Spong with a sinusoidal delay the order the runs at h, 2h and 4h
+        show wanders with h and N (measured 3.2 to 4.8 at N = 3 and 30, 2.4 to 5.7 at N = 300, for q = 6), so
+        Richardson's estimate was 0.07 to 3.6 times the true error; the difference from degree q + 2 on the same mesh
+        was 0.83 to 1.04 times it on every row measured above round-off (N = 3, 30, 300; sine, switching table and
+        packet channel; `benchmarks/README.md`). It costs 1.1 to 1.9 runs where the runs at 2h and 4h cost 0.65 to
+        1.5.
+        """
+        return True
+
     def mesh_partner_gain(self) -> float:
         """1: the partner is two orders higher on the same mesh, so the difference is the run's error.
 
