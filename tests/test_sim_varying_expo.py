@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from teleop_analysis.model.dde import network_model
 from teleop_analysis.scenario import (ExpressionDelay, Network, PacketLossChannel, TableDelay, TraceDelay,
                                       paper_graph)
 from teleop_analysis.sim import Settings, Varying, VaryingExpo, VaryingLobatto, simulate
@@ -187,3 +188,26 @@ def test_the_decays_per_component_and_per_rate_give_the_same_run(monkeypatch):
         res = simulate(net, settings)
         runs.append(np.stack([res.outputs[k] for k in res.nodes]))
     assert np.abs(runs[0] - runs[1]).max() < 1e-13
+
+
+def test_a_mesh_whose_reads_would_not_fit_is_refused_before_the_geometry(monkeypatch):
+    """Every delay group reads at every node of every mesh step: the geometry and read matrices hold
+    GEOMETRY_BYTES per group and step (at degree 6). A build that would not fit says so, naming the sizes, before it
+    computes any of it; and the constant is an upper bound of what a build holds."""
+    from teleop_analysis.sim import build_plan
+    from teleop_analysis.sim.methods import varying_expo
+
+    packet = PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1)
+    net = _net(packet, 6)
+    model = network_model(net, "linear")
+    plan = build_plan(model, Settings(horizon=1.0, step=0.05, method="varying-expo"))
+    plan.prepare()
+    held = sum(a.nbytes for v in plan.geometry.values() if isinstance(v, list) for a in v)
+    held += sum(R.data.nbytes + R.indices.nbytes + R.indptr.nbytes for seg in plan.reads() for (R, *_) in seg)
+    per = held / (len(plan.groups) * plan.info["mesh_steps"])
+    assert 0.5 * varying_expo.GEOMETRY_BYTES <= per <= varying_expo.GEOMETRY_BYTES, per
+    monkeypatch.setattr(varying_expo, "available_memory", lambda: 2**20)
+    monkeypatch.setattr(varying_expo, "_geometry", lambda *a: pytest.fail("the geometry was computed"))
+    with pytest.raises(ValueError, match=r"'varying-expo' would hold .* delay groups .* more than the 1.0 MiB "
+                       r"available: every group's breakpoints"):
+        build_plan(model, Settings(horizon=1.0, step=0.025, method="varying-expo"))

@@ -256,6 +256,7 @@ class VaryingExpo(Varying):
                                + [ca.substitute(ca.jacobian(rhs, W), lin, zero), ca.substitute(rhs, lin, zero)])
         q = self.degree
         t = mesh.t
+        _check_geometry_memory(len(t) - 1, len(groups), q, n_x)
         for _ in range(_MAX_REFINE):
             geo = _geometry(t, groups, q)
             if not geo["bad"].any():
@@ -552,6 +553,25 @@ def _lagrange(t, tau, q):
             if i != j:
                 w[..., i] *= (theta - c[j]) / (c[i] - c[j])
     return mm, w, hist
+
+
+GEOMETRY_BYTES = 1300
+"""Bytes held per delay group and mesh step at degree 6 (measured 1 128 at N = 30 and 60 on a packet channel: the
+read geometry's 512 and the read matrices' 616, with the node values apart), and the peak of the build ~15 % above:
+it scales with ``(q + 1)^2``, the Lagrange weights of every node."""
+
+
+def _check_geometry_memory(n_steps: int, n_groups: int, q: int, n_x: int) -> None:
+    """Refuse, before the geometry is computed, a mesh whose reads would not fit in memory (`GEOMETRY_BYTES`)."""
+    per = GEOMETRY_BYTES * ((q + 1) / 7) ** 2
+    need = per * n_steps * n_groups + 8 * n_steps * (q + 1) * n_x * 2
+    if need > available_memory():
+        raise ValueError(
+            f"settings.method = 'varying-expo' would hold {size_text(need)} for {n_steps:,} mesh steps of "
+            f"{n_groups:,} delay groups (every node's Lagrange weights, {per:.0f} bytes per group and step, and the "
+            f"node values), more than the {size_text(available_memory())} available: every group's breakpoints "
+            "(a packet channel's arrivals: each direction draws its own) are steps of the one mesh, so fewer distinct "
+            "channels, a shorter horizon or a lower degree fit")
 
 
 def _geometry(t, groups, q) -> dict:
