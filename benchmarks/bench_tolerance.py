@@ -104,18 +104,16 @@ def _ours(net, method, h):
     plan = build_plan(model, settings)
     plan.prepare()
     setup = time.perf_counter() - t0
-    partners = []
-    for f in (2, 4):  # the estimate's partners, built apart (as the plan)
-        try:
-            pp = build_plan(model, settings.replace(step=h * f, save_every=max(1, every // f) if every % f == 0
-                                                    else every))
-            pp.prepare()
-            partners.append(pp)
-        except ValueError:
-            pass
-    richer = plan.method.mesh_partner()  # the same mesh at a higher order, run where the breakpoints set the mesh
-    if richer is not None:
+    richer = plan.method.mesh_partner()  # the same mesh at a higher order (varying-expo's estimate on every run)
+    if richer is not None:  # the estimate's partners, built apart (as the plan)
         build_plan(model, settings.replace(method=richer, choose_step=False)).prepare()
+    if richer is None or not plan.method.estimates_on_its_mesh():
+        for f in (2, 4):
+            try:
+                build_plan(model, settings.replace(step=h * f, save_every=max(1, every // f) if every % f == 0
+                                                   else every)).prepare()
+            except ValueError:
+                pass
     x0 = inputs.initial_state(model)
     p = np.array(model.parameter_values, dtype=float)
     run, _ = _cpu_best(lambda: plan.run(x0, p, lambda *a: None))
