@@ -94,8 +94,9 @@ def _row(*cells):
     print("| " + " | ".join(str(c) for c in cells) + " |", flush=True)
 
 
-def _ours(net, method, h):
-    """(setup s, run s, run with estimate s, outputs every SAMPLE s (n_t, 2 n), info)."""
+def _ours(net, method, h, estimate=True):
+    """(setup s, run s, run with estimate s, outputs every SAMPLE s (n_t, 2 n), info); without `estimate`, the run
+    alone (no estimate, and None for its time)."""
     _build._build_plan.cache_clear()
     every = max(1, int(round(SAMPLE / h)))
     settings = Settings(horizon=T_END, step=h, method=method, save_every=every)
@@ -104,6 +105,15 @@ def _ours(net, method, h):
     plan = build_plan(model, settings)
     plan.prepare()
     setup = time.perf_counter() - t0
+    x0 = inputs.initial_state(model)
+    p = np.array(model.parameter_values, dtype=float)
+    if not estimate:
+        # the linear level's states are its outputs, node by node (x, y): the saved states are the values
+        assert model.state_labels == tuple(f"{k}.{c}" for k in net.graph.names for c in "xy"), model.state_labels
+        run, (S, _) = _cpu_best(lambda: plan.run(x0, p, lambda *a: None))
+        info = dict(plan.info, error_estimate=None)
+        _build._build_plan.cache_clear()
+        return setup, run, None, S.T.copy(), info
     richer = plan.method.mesh_partner()  # the same mesh at a higher order (varying-expo's estimate on every run)
     if richer is not None:  # the estimate's partners, built apart (as the plan)
         build_plan(model, settings.replace(method=richer, choose_step=False)).prepare()
@@ -114,8 +124,6 @@ def _ours(net, method, h):
                                                    else every)).prepare()
             except ValueError:
                 pass
-    x0 = inputs.initial_state(model)
-    p = np.array(model.parameter_values, dtype=float)
     run, _ = _cpu_best(lambda: plan.run(x0, p, lambda *a: None))
     both, res = _cpu_best(lambda: simulate(net, settings))
     values = np.stack([res.outputs[k] for k in res.nodes], 1).reshape(len(res.times), -1)
@@ -183,24 +191,28 @@ def _jitcdde_run(dde, q0, times, tol, start, breakpoints):
     return run(dde, q0, times, tol, start, breakpoints)
 
 
-def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES, starts=("adjust_diff", "stepped")):
+def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES, starts=("adjust_diff", "stepped"),
+          estimate=True):
     delay = _delay(name)
     g = paper_graph(n, K, delay)
     q0 = _start(n)
     net = Network.from_graph(g, {k: tuple(q0[i]) for i, k in enumerate(g.names)})
     t0 = time.perf_counter()
-    _, _, _, ref, ref_info = _ours(net, "varying-expo", steps[-1] / 4)
+    _, _, _, ref, ref_info = _ours(net, "varying-expo", steps[-1] / 4, estimate)
     check = simulate(net, Settings(horizon=T_END, step=0.00125, method="varying", save_every=40)) if n <= 30 else None
     rk4 = (float(np.abs(np.stack([check.outputs[k] for k in check.nodes], 1).reshape(len(check.times), -1)
                         - ref).max()) if check is not None else float("nan"))
     against = (f"varying (RK4) at 1.25 ms differs by {rk4:.1e} (its estimate {check.info['error_estimate']:.1e})"
                if check is not None else "no RK4 check (explicit RK4 is unstable at 1.25 ms above N = 30)")
-    print(f"\nN = {n}, delay {name} ({delay.describe()}): reference varying-expo h = {steps[-1] / 4:g} s, its estimate "
-          f"{ref_info['error_estimate']:.1e}; {against}; {time.perf_counter() - t0:.1f} s")
+    ref_est = (f"its estimate {ref_info['error_estimate']:.1e}" if estimate else
+               "run alone, no estimate (--alone): read its accuracy from the rows' convergence and JiTCDDE's tightest")
+    print(f"\nN = {n}, delay {name} ({delay.describe()}): reference varying-expo h = {steps[-1] / 4:g} s, {ref_est}; "
+          f"{against}; {time.perf_counter() - t0:.1f} s", flush=True)
     times = np.arange(0, T_END + 1e-9, SAMPLE)
     rows = []
     for h in steps:
-        setup, run, both, vals, info = _ours(net, "varying-expo", h)
+        setup, run, both, vals, info = _ours(net, "varying-expo", h, estimate)
+        print(f"  ours h = {h:g} s: run {run:.4f} s, error {float(np.abs(vals - ref).max()):.1e}", flush=True)
         err = float(np.abs(vals - ref).max())
         rows.append(("ours", f"varying-expo, h = {h:g} s", err, info["error_estimate"], setup, run, both,
                      info["mesh_steps"]))
@@ -208,7 +220,9 @@ def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES,
     try:
         if not jitc:
             raise RuntimeError("not run (--no-jitcdde)")
+        print("  JiTCDDE: compiling", flush=True)
         dde, compile_s, cse = _jitcdde(g, name, delay)
+        print(f"  JiTCDDE: compiled in {compile_s:.1f} s", flush=True)
         if not cse:
             print("  JiTCDDE: do_cse fails on a Piecewise delay (sympy's cse breaks its conditions); compiled without")
     except Exception as exc:  # noqa: BLE001 - a peer that cannot express the delay is reported, not fatal
@@ -225,6 +239,7 @@ def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES,
                 run, vals = _cpu_best(lambda: _jitcdde_run(dde, q0, times, tol, start, bps), limit=jitc_limit / 10)
                 err = float(np.abs(vals - ref[:len(vals)]).max())
                 rows.append(("jitcdde", f"JiTCDDE tol {tol:g}, {start}", err, None, compile_s, run, None, None))
+                print(f"  JiTCDDE tol {tol:g}, {start}: run {run:.4f} s, error {err:.1e}", flush=True)
             if time.perf_counter() - t1 > jitc_limit:
                 print(f"  (JiTCDDE at tol {tol:g} took {time.perf_counter() - t1:.0f} s: tighter ones not run)")
                 break
@@ -247,9 +262,10 @@ def bench(n, name, targets, jitc_limit, steps, jitc=True, tolerances=TOLERANCES,
                      else ""))
             continue
         a, b = min(ours, key=lambda r: r[5]), min(theirs, key=lambda r: r[5])
-        print(f"target {target:.2g}: ours {a[1]} {a[5]:.4f} s (error {a[2]:.1e}; with estimate {a[6]:.4f} s); JiTCDDE "
-              f"{b[1]} {b[5]:.4f} s (error {b[2]:.1e}); JiTCDDE / ours = {b[5] / a[5]:.1f} (with estimate "
-              f"{b[5] / a[6]:.1f}); setup {a[4]:.2f} s against JiTCDDE's compile {b[4]:.2f} s")
+        with_est = (f"with estimate {a[6]:.4f} s", f" (with estimate {b[5] / a[6]:.1f})") if a[6] else ("run alone", "")
+        print(f"target {target:.2g}: ours {a[1]} {a[5]:.4f} s (error {a[2]:.1e}; {with_est[0]}); JiTCDDE "
+              f"{b[1]} {b[5]:.4f} s (error {b[2]:.1e}); JiTCDDE / ours = {b[5] / a[5]:.1f}{with_est[1]}; "
+              f"setup {a[4]:.2f} s against JiTCDDE's compile {b[4]:.2f} s")
 
 
 def _set_horizon(seconds: float) -> None:
@@ -274,13 +290,16 @@ def main(argv=None):
                     help="JiTCDDE's starts (adjust_diff stops at 1e-5 to 1e-7 on these networks)")
     ap.add_argument("--horizon", type=float, default=T_END,
                     help="s (default 10); a packet channel's JiTCDDE Piecewise grows with it (one leaf per arrival)")
+    ap.add_argument("--alone", action="store_true",
+                    help="ours without the error estimate's runs, the plans built one at a time (a network whose plan "
+                         "and its estimate's would not fit in memory together: N = 300 with a packet channel)")
     args = ap.parse_args(argv)
     _set_horizon(args.horizon)
     t0 = time.perf_counter()
     for name in args.delays:
         for n in args.sizes:
             bench(n, name, args.targets, args.jitc_limit, tuple(args.steps), not args.no_jitcdde,
-                  tuple(args.jitc_tolerances), tuple(args.jitc_starts))
+                  tuple(args.jitc_tolerances), tuple(args.jitc_starts), not args.alone)
     print(f"\ntotal {time.perf_counter() - t0:.0f} s", flush=True)
 
 

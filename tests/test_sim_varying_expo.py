@@ -190,22 +190,51 @@ def test_the_decays_per_component_and_per_rate_give_the_same_run(monkeypatch):
     assert np.abs(runs[0] - runs[1]).max() < 1e-13
 
 
+def test_a_held_sample_read_once_per_step_gives_the_run_read_at_every_node(monkeypatch):
+    """A packet channel's step reads one time (its held sample: the arrivals are mesh points), so its group is read
+    once per step instead of at the q + 1 nodes: the same values in another layout, so the states agree to
+    round-off (1e-13 m on states of a few m, every saved point; `_HELD` < 0 forces the read at every node)."""
+    from teleop_analysis.sim import build as _build
+    from teleop_analysis.sim import build_plan, inputs
+    from teleop_analysis.sim.methods import varying_expo as ve
+
+    model = network_model(_net(PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1), 6),
+                          "linear")
+    settings = Settings(horizon=1.0, step=0.05, method="varying-expo")
+    x0, p = inputs.initial_state(model), np.array(model.parameter_values, dtype=float)
+    runs = []
+    for held, reads in ((ve._HELD, 1), (-1.0, 7)):
+        monkeypatch.setattr(ve, "_HELD", held)
+        _build._build_plan.cache_clear()
+        plan = build_plan(model, settings)
+        assert {nodes for seg in plan.reads() for (*_, nodes) in seg} == {reads}
+        runs.append(plan.run(x0, p, lambda *a: None)[0])
+    _build._build_plan.cache_clear()  # the plan read at every node is not for later tests
+    assert np.abs(runs[0] - runs[1]).max() < 1e-13
+
+
 def test_a_mesh_whose_reads_would_not_fit_is_refused_before_the_geometry(monkeypatch):
-    """Every delay group reads at every node of every mesh step: the geometry and read matrices hold
-    GEOMETRY_BYTES per group and step (at degree 6). A build that would not fit says so, naming the sizes, before it
-    computes any of it; and the constant is an upper bound of what a build holds."""
+    """Every delay group reads at every node of every mesh step (a packet channel's group once per step: its held
+    sample): `geometry_bytes` bounds what the geometry and read matrices of a build hold, within a factor 2, for
+    both kinds. A build that would not fit says so, naming the sizes, before it computes any of it."""
+    from teleop_analysis.sim import build as _build
     from teleop_analysis.sim import build_plan
     from teleop_analysis.sim.methods import varying_expo
 
     packet = PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1)
+    for delay, reads in ((packet, 1), (SINE, 7)):
+        model = network_model(_net(delay, 6), "linear")
+        _build._build_plan.cache_clear()  # a fresh plan: a prepared one no longer holds its geometry
+        plan = build_plan(model, Settings(horizon=1.0, step=0.05, method="varying-expo"))
+        held = sum(a.nbytes for v in plan.geometry.values() if isinstance(v, list) for a in v)
+        plan.prepare()
+        assert plan.geometry is None  # released once the read matrices are made
+        held += sum(R.data.nbytes + R.indices.nbytes + R.indptr.nbytes for seg in plan.reads() for (R, *_) in seg)
+        bound = varying_expo.geometry_bytes(plan.info["mesh_steps"], plan.groups, 6)
+        assert 0.5 * bound <= held <= bound, (delay, held, bound)
+        assert {nodes for seg in plan.reads() for (*_, nodes) in seg} == {reads}
     net = _net(packet, 6)
     model = network_model(net, "linear")
-    plan = build_plan(model, Settings(horizon=1.0, step=0.05, method="varying-expo"))
-    plan.prepare()
-    held = sum(a.nbytes for v in plan.geometry.values() if isinstance(v, list) for a in v)
-    held += sum(R.data.nbytes + R.indices.nbytes + R.indptr.nbytes for seg in plan.reads() for (R, *_) in seg)
-    per = held / (len(plan.groups) * plan.info["mesh_steps"])
-    assert 0.5 * varying_expo.GEOMETRY_BYTES <= per <= varying_expo.GEOMETRY_BYTES, per
     monkeypatch.setattr(varying_expo, "available_memory", lambda: 2**20)
     monkeypatch.setattr(varying_expo, "_geometry", lambda *a: pytest.fail("the geometry was computed"))
     with pytest.raises(ValueError, match=r"'varying-expo' would hold .* delay groups .* more than the 1.0 MiB "

@@ -25,16 +25,21 @@ channel's arrivals the held sample makes ``g`` constant, which the step integrat
 Limits (measured, ``benchmarks/bench_tolerance.py``). On stiff networks (N >= 10 at K = 10 1/s) the order
 measured is 2 to 7 rather than ``q + 1``: the layers of a stiff sender are read by its receivers through
 ``t - T(t)``, and only those after ``t = 0`` and at order-2 breakpoints are graded. A packet channel on a stiff
-network sets the mesh by its arrivals, so the runs at ``h``, ``2 h`` and ``4 h`` hardly differ and the error
-estimate (`teleop_analysis.sim.accuracy`) misses the error left in the dense output of the stiff node's layer after
-each arrival (at N = 30: estimates 1e-10 to 1e-13 for a true 2.2e-8).
+network sets the mesh by its arrivals, so the runs at ``h``, ``2 h`` and ``4 h`` hardly differ and Richardson would
+miss the error left in the dense output of the stiff node's layer after each arrival (at N = 30: 1e-10 to 1e-13 for
+a true 2.2e-8); the method's estimate is therefore the same mesh at degree ``q + 2`` (`estimates_on_its_mesh`).
+Every direction of a packet channel draws its own arrivals, and all of them are steps of the one mesh: at N = 300
+on [0, 10] s that is 99 105 steps for 602 delay groups; a build that would not fit in memory is refused before it
+starts (`geometry_bytes`).
 
 Layout. The delays depend on time only, so where every node reads (the step of the past and its Lagrange weights)
-and the exponential weights of every step are computed before the run. A segment is a run of steps whose every node
+and the exponential weights of every step are computed before the run. A packet channel's group reads one time per
+step (its held sample, the same at every node): one row of weights per step instead of ``q + 1``; and a group forces
+only the rows of its receivers (one direction of a channel: one robot). A segment is a run of steps whose every node
 reads steps before its first; it is computed at once in numpy: the delayed values gathered, the forcing ``g``
-(sparse coupling matrices of the gains), the forced parts ``k W g`` per rate (one batched matrix product each),
-then the recurrence ``x_(n+1) = exp(-a k_n) x_n + f_n`` in closed form over the segment, every component at once
-(the decays ``exp(-a (t_n - t_a))``, kept above 1e-200 by cutting segments, computed with the weights), and the node
+(sparse coupling matrices of the gains), the forced parts ``k W g`` per rate (one batched matrix product each), then
+the recurrence ``x_(n+1) = exp(-a k_n) x_n + f_n`` in closed form over the segment, every component at once (the
+decays ``exp(-a (t_n - t_a))``, kept above 1e-200 by cutting segments, computed with the weights), and the node
 values. The run's cost is then a few dozen numpy calls per segment (about 40 segments on [0, 10] s for the
 benchmark's sinusoid, whose shortest delay is 0.05 s) plus ``O(q^2)`` flops per step and state; on small networks
 the calls are about a third of it (measured at N = 3: 1.9 ms for 1 055 steps, 2.8 ms for 2 047).
@@ -256,7 +261,7 @@ class VaryingExpo(Varying):
                                + [ca.substitute(ca.jacobian(rhs, W), lin, zero), ca.substitute(rhs, lin, zero)])
         q = self.degree
         t = mesh.t
-        _check_geometry_memory(len(t) - 1, len(groups), q, n_x)
+        _check_geometry_memory(len(t) - 1, groups, q, n_x, n_w)
         for _ in range(_MAX_REFINE):
             geo = _geometry(t, groups, q)
             if not geo["bad"].any():
@@ -301,8 +306,9 @@ class VaryingExpoPlan(Plan):
         The mesh times, s (the mesh's, with any step halved whose nodes read inside it).
     saved : ndarray of int
         The mesh indices of the saved points.
-    geometry : dict
-        Where every node reads: per group, the step ``m`` of the past, the Lagrange weights, the history reads.
+    geometry : dict or None
+        Where every node reads: per group, the step ``m`` of the past, the Lagrange weights, the history reads; None
+        once `reads` has made the read matrices from it (about half of what a plan holds at its peak).
     segments : list of (int, int)
         Runs of steps computed at once.
     exogenous : ndarray or None
@@ -344,8 +350,9 @@ class VaryingExpoPlan(Plan):
 
     def reads(self) -> list:
         """Per segment and group: the sparse matrix of Lagrange weights from the stored node values it reads (a
-        window of rows of the node values, flattened per node) to its nodes' delayed values, the window, and the
-        nodes that read the history instead (computed once: the delays depend on time only)."""
+        window of rows of the node values, flattened per node) to its nodes' delayed values, the window, the nodes
+        that read the history instead, and how many reads a step makes (``q + 1``, or 1 for a held sample, whose
+        nodes all read one time) (computed once: the delays depend on time only)."""
         if self._reads is not None:
             return self._reads
         q = self.method.degree
@@ -372,14 +379,16 @@ class VaryingExpoPlan(Plan):
                     r0, r1 = np.searchsorted(geo["hist_rows"][g], (a, b))
                     hv = self.history[g][r0:r1]
                 full = len(idx) == len(self.model.state) and np.array_equal(idx, np.arange(len(idx)))
-                per_group.append((R, lo, hi, hs, hv, slice(None) if full else idx))
+                per_group.append((R, lo, hi, hs, hv, slice(None) if full else idx, w.shape[1]))
             out.append(per_group)
         self._reads = out
+        self.geometry = None  # the read matrices hold what the run needs of it
         return out
 
     def weights(self, p) -> tuple:
         """At the gains `p`: per distinct rate its components (a slice where contiguous), the rate (1/s) and the
-        weights ``E`` (n_steps, q) and ``k W`` (n_steps, q, q + 1); the coupling matrices; the undelayed forcing
+        weights ``E`` (n_steps, q) and ``k W`` (n_steps, q, q + 1); the coupling matrices on the rows they force and
+        those rows (`_rows_of`); the undelayed forcing
         ``J_w w + g0`` at every node; per segment ``[a, b)`` the decays ``exp(-a (t_n - t_a))`` of every component,
         ``n = a .. b``, and the inverses of those after the first; ``E`` of every component (n_steps, q, n_x) where
         it takes at most `_E_PER_COMPONENT` values, else None (cached).
@@ -399,10 +408,10 @@ class VaryingExpoPlan(Plan):
             KW = np.ascontiguousarray(np.transpose(om[:, 1:, :], (0, 2, 1)) * k[:, None, None])
             per_rate.append((_slice_of(np.flatnonzero(a == rate)), float(rate), E, KW))
         mats = self.coupling(p)
-        J = [_matrix(np.asarray(ca.DM(m))) for m in mats[:-2]]
-        G0 = np.broadcast_to(np.asarray(ca.DM(mats[-1])).ravel(), (len(k), q + 1, len(a))).copy()
+        J = [_rows_of(np.asarray(ca.DM(m))) for m in mats[:-2]]
+        G0 = np.broadcast_to(np.asarray(ca.DM(mats[-1])).ravel(), (len(k), q + 1, len(a)))  # a view: 0 bytes
         if self.exogenous is not None:
-            G0 += self.exogenous @ np.asarray(ca.DM(mats[-2])).T
+            G0 = G0 + self.exogenous @ np.asarray(ca.DM(mats[-2])).T
         decays = []
         for a_, b_ in self.segments:
             d = np.exp(-(self.t[a_:b_ + 1] - self.t[a_])[:, None] * a[None, :])  # >= 1e-200: `_segments` cuts them
@@ -450,12 +459,20 @@ class VaryingExpoPlan(Plan):
         for (a_, b_), per_group, (decay, growth) in zip(self.segments, reads, decays):
             L = b_ - a_
             G = G0[a_:b_].reshape(L * (q + 1), n_x).copy()
-            for (R, lo, hi, hs, hv, sel), (_, idx), Jg in zip(per_group, self.groups, J):
+            H = None  # the held samples' forcing, one row per step (the same at the step's q + 1 nodes)
+            for (R, lo, hi, hs, hv, sel, per_step), (_, idx), (Jg, rows) in zip(per_group, self.groups, J):
                 Zg = R @ Pn[lo:hi, sel]
                 if hs.size:
                     Zg[hs] = hv if hv is not None else x0[idx]
-                G += (Jg @ np.ascontiguousarray(Zg.T)).T  # scipy's product is 15x slower on a transposed view
+                Y = (Jg @ np.ascontiguousarray(Zg.T)).T  # scipy's product is 15x slower on a transposed view
+                if per_step == q + 1:
+                    G[:, rows] += Y
+                else:
+                    H = np.zeros((L, n_x)) if H is None else H
+                    H[:, rows] += Y
             G = G.reshape(L, q + 1, n_x)
+            if H is not None:
+                G += H[:, None, :]
             F = np.empty((L, q, n_x))  # the forced part at nodes 1..q
             for comps, _, _, KW in per_rate:
                 F[:, :, comps] = np.matmul(KW[a_:b_], G[:, :, comps])  # batched: 3x einsum's speed
@@ -556,22 +573,50 @@ def _lagrange(t, tau, q):
 
 
 GEOMETRY_BYTES = 1300
-"""Bytes held per delay group and mesh step at degree 6 (measured 1 128 at N = 30 and 60 on a packet channel: the
-read geometry's 512 and the read matrices' 616, with the node values apart), and the peak of the build ~15 % above:
-it scales with ``(q + 1)^2``, the Lagrange weights of every node."""
+"""Bytes held per delay group and mesh step at degree 6 (measured 1 128 on a sinusoid: the read geometry's 512 and
+the read matrices' 616, with the node values apart), and the peak of the build ~15 % above: it scales with ``(q +
+1)^2``, the Lagrange weights of every node. A packet channel's group reads one time per step (its held sample), so
+it holds ``1 / (q + 1)`` of that (measured 161 at degree 6)."""
 
 
-def _check_geometry_memory(n_steps: int, n_groups: int, q: int, n_x: int) -> None:
-    """Refuse, before the geometry is computed, a mesh whose reads would not fit in memory (`GEOMETRY_BYTES`)."""
-    per = GEOMETRY_BYTES * ((q + 1) / 7) ** 2
-    need = per * n_steps * n_groups + 8 * n_steps * (q + 1) * n_x * 2
+def geometry_bytes(n_steps: int, groups, q: int) -> float:
+    """The bytes the read geometry and read matrices of `groups` hold on a mesh of `n_steps` steps (`GEOMETRY_BYTES`).
+
+    Parameters
+    ----------
+    n_steps : int
+        Mesh steps.
+    groups : list of (delay, components)
+        The delay groups of eqs. (25)-(27) of Palafox & Spong (one per distinct delay ``T_kj(t)``).
+    q : int
+        The degree.
+
+    Returns
+    -------
+    float
+        Bytes.
+    """
+    full = GEOMETRY_BYTES * ((q + 1) / 7) ** 2
+    held = sum(1 for T, _ in groups if _kind(T) == "packet-loss")
+    return n_steps * (full * (len(groups) - held) + full / (q + 1) * held)
+
+
+def _check_geometry_memory(n_steps: int, groups, q: int, n_x: int, n_w: int) -> None:
+    """Refuse, before the geometry is computed, a mesh whose reads would not fit in memory (`geometry_bytes`, the
+    node values of a run and, with exogenous inputs, those inputs and the forcing at every node)."""
+    nodes = 8 * n_steps * (q + 1)
+    need = geometry_bytes(n_steps, groups, q) + nodes * (n_x * (2 if n_w else 1) + n_w)
     if need > available_memory():
         raise ValueError(
             f"settings.method = 'varying-expo' would hold {size_text(need)} for {n_steps:,} mesh steps of "
-            f"{n_groups:,} delay groups (every node's Lagrange weights, {per:.0f} bytes per group and step, and the "
-            f"node values), more than the {size_text(available_memory())} available: every group's breakpoints "
-            "(a packet channel's arrivals: each direction draws its own) are steps of the one mesh, so fewer distinct "
-            "channels, a shorter horizon or a lower degree fit")
+            f"{len(groups):,} delay groups (every node's Lagrange weights, and the node values), more than the "
+            f"{size_text(available_memory())} available: every group's breakpoints (a packet channel's arrivals: "
+            "each direction draws its own) are steps of the one mesh, so fewer distinct channels, a shorter horizon "
+            "or a lower degree fit")
+
+
+_HELD = 8 * np.finfo(float).eps
+"""Per second of horizon: the spread of a step's read times below which a packet channel's step reads one time."""
 
 
 def _geometry(t, groups, q) -> dict:
@@ -588,6 +633,10 @@ def _geometry(t, groups, q) -> dict:
         tau = np.empty_like(node_t)
         tau[:, :-1] = _tau(T, node_t[:, :-1], "right")
         tau[:, -1] = _tau(T, node_t[:, -1], "left")
+        if _kind(T) == "packet-loss" and np.abs(tau - tau[:, :1]).max(initial=0.0) <= _HELD * max(1.0, t[-1]):
+            # a held sample: every node of a step reads one time (its arrivals are mesh points; the nodes' values
+            # of t - T(t) differ only by the rounding of t - (t - s), measured 1.1e-16 on [0, 10] s)
+            tau = np.ascontiguousarray(tau[:, :1])
         m, w, hist = _lagrange(t, tau, q)
         m = np.where(hist, -1, m)
         bad |= (m >= np.arange(n)[:, None]).any(axis=1) & ~hist.all(axis=1)
@@ -625,6 +674,14 @@ def _matrix(J: np.ndarray):
     """A coupling matrix ``J`` (n_x x n_g), sparse: a few entries per row (a node's neighbours), and scipy's sparse
     product needs no BLAS threads (a small dense product through a threaded BLAS on a busy machine took 2 ms)."""
     return sps.csr_matrix(J)
+
+
+def _rows_of(J: np.ndarray) -> tuple:
+    """A group's coupling matrix (`_matrix`) on the rows it forces, and those rows (a slice where contiguous): a
+    channel of one direction forces only its receiver, so a packet network's run adds each group's forcing into a
+    few columns of the node values, not all (at N = 300, 602 groups of 2 of the 604 states)."""
+    rows = np.flatnonzero(np.any(J != 0, axis=1))
+    return _matrix(J[rows]), _slice_of(rows) if len(rows) < J.shape[0] else slice(None)
 
 
 def _slice_of(comps: np.ndarray):
