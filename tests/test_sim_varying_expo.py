@@ -215,8 +215,10 @@ def test_a_held_sample_read_once_per_step_gives_the_run_read_at_every_node(monke
 
 def test_a_mesh_whose_reads_would_not_fit_is_refused_before_the_geometry(monkeypatch):
     """Every delay group reads at every node of every mesh step (a packet channel's group once per step: its held
-    sample): `geometry_bytes` bounds what the geometry and read matrices of a build hold, within a factor 2, for
-    both kinds. A build that would not fit says so, naming the sizes, before it computes any of it."""
+    sample): the read geometry and the read matrices of a build hold what `_bytes_per_read` counts from the dtypes
+    (to 2 %: the matrices' row pointers per segment, the history's rows), the geometry is released once the matrices
+    are made, and `geometry_bytes` bounds the larger with one group of both. A build that would not fit says so,
+    naming the sizes, before it computes any of it."""
     from teleop_analysis.sim import build as _build
     from teleop_analysis.sim import build_plan
     from teleop_analysis.sim.methods import varying_expo
@@ -226,12 +228,17 @@ def test_a_mesh_whose_reads_would_not_fit_is_refused_before_the_geometry(monkeyp
         model = network_model(_net(delay, 6), "linear")
         _build._build_plan.cache_clear()  # a fresh plan: a prepared one no longer holds its geometry
         plan = build_plan(model, Settings(horizon=1.0, step=0.05, method="varying-expo"))
-        held = sum(a.nbytes for v in plan.geometry.values() if isinstance(v, list) for a in v)
+        geometry = sum(plan.geometry[key][g].nbytes for key in ("m", "w", "tau", "hist")
+                       for g in range(len(plan.groups)))
         plan.prepare()
         assert plan.geometry is None  # released once the read matrices are made
-        held += sum(R.data.nbytes + R.indices.nbytes + R.indptr.nbytes for seg in plan.reads() for (R, *_) in seg)
-        bound = varying_expo.geometry_bytes(plan.info["mesh_steps"], plan.groups, 6)
-        assert 0.5 * bound <= held <= bound, (delay, held, bound)
+        matrices = sum(R.data.nbytes + R.indices.nbytes + R.indptr.nbytes for seg in plan.reads() for (R, *_) in seg)
+        n_reads = (len(plan.t) - 1) * reads * len(plan.groups)
+        per_geo, per_mat = varying_expo._bytes_per_read(6)
+        assert geometry == pytest.approx(n_reads * per_geo, rel=0.02), (delay, geometry)
+        assert matrices == pytest.approx(n_reads * per_mat, rel=0.02), (delay, matrices)
+        bound = varying_expo.geometry_bytes(len(plan.t) - 1, plan.groups, 6)
+        assert max(geometry, matrices) < bound
         assert {nodes for seg in plan.reads() for (*_, nodes) in seg} == {reads}
     net = _net(packet, 6)
     model = network_model(net, "linear")

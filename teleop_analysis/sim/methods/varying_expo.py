@@ -266,7 +266,7 @@ class VaryingExpo(Varying):
             geo = _geometry(t, groups, q)
             if not geo["bad"].any():
                 break
-            t = vm.refine(t, geo["bad"])
+            t, geo = vm.refine(t, geo["bad"]), None  # released before the next is computed
         else:  # pragma: no cover - a vanishing delay is refused by make_grid first
             raise ValueError("settings.step: a delay is shorter than every step the refinement allowed: keep every "
                              "time-varying delay above zero")
@@ -357,10 +357,9 @@ class VaryingExpoPlan(Plan):
             return self._reads
         q = self.method.degree
         geo = self.geometry
-        out = []
-        for a, b in self.segments:
-            per_group = []
-            for g, (_, idx) in enumerate(self.groups):
+        out = [[None] * len(self.groups) for _ in self.segments]
+        for g, (_, idx) in enumerate(self.groups):  # group by group, each group's geometry released once read
+            for s, (a, b) in enumerate(self.segments):
                 m = geo["m"][g][a:b]
                 w = geo["w"][g][a:b].copy()
                 hist = geo["hist"][g][a:b]
@@ -379,8 +378,9 @@ class VaryingExpoPlan(Plan):
                     r0, r1 = np.searchsorted(geo["hist_rows"][g], (a, b))
                     hv = self.history[g][r0:r1]
                 full = len(idx) == len(self.model.state) and np.array_equal(idx, np.arange(len(idx)))
-                per_group.append((R, lo, hi, hs, hv, slice(None) if full else idx, w.shape[1]))
-            out.append(per_group)
+                out[s][g] = (R, lo, hi, hs, hv, slice(None) if full else idx, w.shape[1])
+            for key in ("m", "w", "tau", "hist"):
+                geo[key][g] = None
         self._reads = out
         self.geometry = None  # the read matrices hold what the run needs of it
         return out
@@ -388,8 +388,8 @@ class VaryingExpoPlan(Plan):
     def weights(self, p) -> tuple:
         """At the gains `p`: per distinct rate its components (a slice where contiguous), the rate (1/s) and the
         weights ``E`` (n_steps, q) and ``k W`` (n_steps, q, q + 1); the coupling matrices on the rows they force and
-        those rows (`_rows_of`); the undelayed forcing
-        ``J_w w + g0`` at every node; per segment ``[a, b)`` the decays ``exp(-a (t_n - t_a))`` of every component,
+        those rows (`_rows_of`); the undelayed forcing at every node, ``g0`` (a broadcast view) and ``J_w w`` on the
+        rows it forces (or None); per segment ``[a, b)`` the decays ``exp(-a (t_n - t_a))`` of every component,
         ``n = a .. b``, and the inverses of those after the first; ``E`` of every component (n_steps, q, n_x) where
         it takes at most `_E_PER_COMPONENT` values, else None (cached).
 
@@ -410,8 +410,12 @@ class VaryingExpoPlan(Plan):
         mats = self.coupling(p)
         J = [_rows_of(np.asarray(ca.DM(m))) for m in mats[:-2]]
         G0 = np.broadcast_to(np.asarray(ca.DM(mats[-1])).ravel(), (len(k), q + 1, len(a)))  # a view: 0 bytes
-        if self.exogenous is not None:
-            G0 = G0 + self.exogenous @ np.asarray(ca.DM(mats[-2])).T
+        if self.exogenous is not None:  # the inputs force a few rows (the master's): kept on those rows only
+            Jw, w_rows = _rows_of(np.asarray(ca.DM(mats[-2])))
+            G0 = (G0, w_rows, np.ascontiguousarray((Jw @ self.exogenous.reshape(-1, self.exogenous.shape[-1]).T).T
+                                                   .reshape(len(k), q + 1, -1)))
+        else:
+            G0 = (G0, None, None)
         decays = []
         for a_, b_ in self.segments:
             d = np.exp(-(self.t[a_:b_ + 1] - self.t[a_])[:, None] * a[None, :])  # >= 1e-200: `_segments` cuts them
@@ -458,7 +462,9 @@ class VaryingExpoPlan(Plan):
         x = x0.copy()
         for (a_, b_), per_group, (decay, growth) in zip(self.segments, reads, decays):
             L = b_ - a_
-            G = G0[a_:b_].reshape(L * (q + 1), n_x).copy()
+            G = G0[0][a_:b_].reshape(L * (q + 1), n_x).copy()
+            if G0[1] is not None:
+                G.reshape(L, q + 1, n_x)[:, :, G0[1]] += G0[2][a_:b_]
             H = None  # the held samples' forcing, one row per step (the same at the step's q + 1 nodes)
             for (R, lo, hi, hs, hv, sel, per_step), (_, idx), (Jg, rows) in zip(per_group, self.groups, J):
                 Zg = R @ Pn[lo:hi, sel]
@@ -572,15 +578,25 @@ def _lagrange(t, tau, q):
     return mm, w, hist
 
 
-GEOMETRY_BYTES = 1300
-"""Bytes held per delay group and mesh step at degree 6 (measured 1 128 on a sinusoid: the read geometry's 512 and
-the read matrices' 616, with the node values apart), and the peak of the build ~15 % above: it scales with ``(q +
-1)^2``, the Lagrange weights of every node. A packet channel's group reads one time per step (its held sample), so
-it holds ``1 / (q + 1)`` of that (measured 161 at degree 6)."""
+PEAK = 1.15
+"""The build's peak over `geometry_bytes`'s count of its read geometry and read matrices (the temporaries of one
+segment's reads): measured 1.03 and 1.08 on packet channels (N = 100 and 30, 202 and 62 groups), tracemalloc."""
+
+
+def _bytes_per_read(q: int) -> tuple:
+    """(geometry, read matrix) bytes of one read: the step read (int64), its ``q + 1`` Lagrange weights, the time
+    and whether it reads the history; then a CSR row of ``q + 1`` weights (float64) and columns (int32), and its
+    row pointer."""
+    return (q + 1) * 8 + 8 + 8 + 1, (q + 1) * 12 + 4
 
 
 def geometry_bytes(n_steps: int, groups, q: int) -> float:
-    """The bytes the read geometry and read matrices of `groups` hold on a mesh of `n_steps` steps (`GEOMETRY_BYTES`).
+    """The bytes a build's read geometry and read matrices hold at their peak, on a mesh of `n_steps` steps.
+
+    Every delay group reads ``q + 1`` times a step (one per node), a packet channel's group once (its held sample, the
+    same at every node); `_bytes_per_read` gives what a read holds as geometry and then as read matrix. The geometry
+    is released group by group as its read matrices are made, so the peak is the larger of both sums plus one group
+    of both (times `PEAK`).
 
     Parameters
     ----------
@@ -596,20 +612,21 @@ def geometry_bytes(n_steps: int, groups, q: int) -> float:
     float
         Bytes.
     """
-    full = GEOMETRY_BYTES * ((q + 1) / 7) ** 2
-    held = sum(1 for T, _ in groups if _kind(T) == "packet-loss")
-    return n_steps * (full * (len(groups) - held) + full / (q + 1) * held)
+    geo, mat = _bytes_per_read(q)
+    reads = [1 if _kind(T) == "packet-loss" else q + 1 for T, _ in groups]
+    return PEAK * n_steps * (max(geo, mat) * sum(reads) + (geo + mat) * max(reads, default=0))
 
 
 def _check_geometry_memory(n_steps: int, groups, q: int, n_x: int, n_w: int) -> None:
     """Refuse, before the geometry is computed, a mesh whose reads would not fit in memory (`geometry_bytes`, the
-    node values of a run and, with exogenous inputs, those inputs and the forcing at every node)."""
+    node values of a run, the decays of every step and component, and the exogenous inputs and their forcing at every
+    node)."""
     nodes = 8 * n_steps * (q + 1)
-    need = geometry_bytes(n_steps, groups, q) + nodes * (n_x * (2 if n_w else 1) + n_w)
+    need = geometry_bytes(n_steps, groups, q) + nodes * (n_x + 2 * n_w) + 8 * n_steps * n_x * 2
     if need > available_memory():
         raise ValueError(
             f"settings.method = 'varying-expo' would hold {size_text(need)} for {n_steps:,} mesh steps of "
-            f"{len(groups):,} delay groups (every node's Lagrange weights, and the node values), more than the "
+            f"{len(groups):,} delay groups (the Lagrange weights of every read, and the node values), more than the "
             f"{size_text(available_memory())} available: every group's breakpoints (a packet channel's arrivals: "
             "each direction draws its own) are steps of the one mesh, so fewer distinct channels, a shorter horizon "
             "or a lower degree fit")
