@@ -20,7 +20,9 @@ against ``varying`` (RK4, an independent step) at 1.25 ms. Timing: the run alone
 apart, as JiTCDDE's compile), CPU time of this process (the machine is shared), the fastest of up to 5 repeats;
 "with estimate" adds the error estimate's runs that `teleop_analysis.sim.simulate` makes (at 2h and 4h, or the
 same mesh at degree q + 2 where the breakpoints set the mesh; their builds apart too). Our steps are any that
-divide the saving interval 0.05 s (``--steps``), not only halvings.
+divide the saving interval 0.05 s (``--steps``), not only halvings. ``--alone`` times the run alone and builds one plan
+at a time (no estimate, for the reference either): for a network whose plan and its estimate's would not fit in
+memory together (N = 300 with a packet channel).
 
 JiTCDDE at its best: ``compile_C(do_cse=True)``, ``set_integration_parameters(rtol=atol=tol, min_step=1e-16)``,
 tolerances 1e-6 to 1e-10 (half decades below 1e-8, as our steps between halvings), two starts (its
