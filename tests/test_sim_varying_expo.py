@@ -6,13 +6,14 @@ eight times finer), every kind of delay, stiff networks, the error estimate agai
 (The registry's contract, ``tests/test_sim_methods.py`` and ``tests/test_sim_accuracy.py``, runs it too.)
 """
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from teleop_analysis.model.dde import network_model
-from teleop_analysis.scenario import (ExpressionDelay, Network, PacketLossChannel, TableDelay, TraceDelay,
+from teleop_analysis.scenario import (ExpressionDelay, Graph, Network, PacketLossChannel, TableDelay, TraceDelay,
                                       paper_graph)
 from teleop_analysis.sim import Settings, Varying, VaryingExpo, VaryingLobatto, simulate
 from teleop_analysis.sim.exact_switching import linear_exact_switching
@@ -191,33 +192,42 @@ def test_the_decays_per_component_and_per_rate_give_the_same_run(monkeypatch):
 
 
 def test_a_held_sample_read_once_per_step_gives_the_run_read_at_every_node(monkeypatch):
-    """A packet channel's step reads one time (its held sample: the arrivals are mesh points), so its group is read
-    once per step instead of at the q + 1 nodes: the same values in another layout, so the states agree to
-    round-off (1e-13 m on states of a few m, every saved point; `_HELD` < 0 forces the read at every node)."""
+    """A packet channel's step reads one time (its held sample: the arrivals are mesh points), and every step up to
+    the next arrival the same one, so its group is read once per run of steps instead of at the q + 1 nodes of
+    every step: the same values in another layout, so the states agree to round-off (1e-13 m on states of a few m,
+    every saved point; `_HELD` < 0 forces the read at every node), alone and beside groups read at every node."""
     from teleop_analysis.sim import build as _build
     from teleop_analysis.sim import build_plan, inputs
     from teleop_analysis.sim.methods import varying_expo as ve
 
-    model = network_model(_net(PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1), 6),
-                          "linear")
-    settings = Settings(horizon=1.0, step=0.05, method="varying-expo")
-    x0, p = inputs.initial_state(model), np.array(model.parameter_values, dtype=float)
-    runs = []
-    for held, reads in ((ve._HELD, 1), (-1.0, 7)):
-        monkeypatch.setattr(ve, "_HELD", held)
-        _build._build_plan.cache_clear()
-        plan = build_plan(model, settings)
-        assert {nodes for seg in plan.reads() for (*_, nodes) in seg} == {reads}
-        runs.append(plan.run(x0, p, lambda *a: None)[0])
-    _build._build_plan.cache_clear()  # the plan read at every node is not for later tests
-    assert np.abs(runs[0] - runs[1]).max() < 1e-13
+    packet = PacketLossChannel(period=0.02, latency=0.3, jitter=0.05, loss=0.2, seed=1)
+    g = paper_graph(4, 10.0, packet)
+    mixed = Graph(g.nodes, tuple(dataclasses.replace(e, delay=SINE) if i % 2 else e for i, e in enumerate(g.edges)),
+                  g.anchors)  # both kinds in every segment
+    rng = np.random.default_rng(3)
+    once = ve._HELD
+    for net, kinds in ((_net(packet, 6), {1}), (Network.from_graph(mixed, {k: tuple(rng.uniform(-3, 3, 2))
+                                                                          for k in mixed.names}), {1, 7})):
+        model = network_model(net, "linear")
+        settings = Settings(horizon=1.0, step=0.05, method="varying-expo")
+        x0, p = inputs.initial_state(model), np.array(model.parameter_values, dtype=float)
+        runs = []
+        for held, reads in ((once, kinds), (-1.0, {7})):
+            monkeypatch.setattr(ve, "_HELD", held)
+            _build._build_plan.cache_clear()
+            plan = build_plan(model, settings)
+            assert {nodes for seg in plan.reads() for (*_, nodes) in seg} == reads
+            runs.append(plan.run(x0, p, lambda *a: None)[0])
+        _build._build_plan.cache_clear()  # the plan read at every node is not for later tests
+        assert np.abs(runs[0] - runs[1]).max() < 1e-13
 
 
 def test_a_mesh_whose_reads_would_not_fit_is_refused_before_the_geometry(monkeypatch):
     """Every delay group reads at every node of every mesh step (a packet channel's group once per step: its held
-    sample): the read geometry and the read matrices of a build hold what `_bytes_per_read` counts from the dtypes
-    (to 2 %: the matrices' row pointers per segment, the history's rows), the geometry is released once the matrices
-    are made, and `geometry_bytes` bounds the larger with one group of both. A build that would not fit says so,
+    sample): the read geometry of a build holds what `_bytes_per_read` counts from the dtypes (to 2 %: the history's
+    rows), the read matrices too (the row pointers per segment), a held sample's reads less (one per run of steps
+    reading one time), the geometry is released once the reads are made, and `geometry_bytes` bounds the larger
+    with one group of both. A build that would not fit says so,
     naming the sizes, before it computes any of it."""
     from teleop_analysis.sim import build as _build
     from teleop_analysis.sim import build_plan
@@ -232,11 +242,16 @@ def test_a_mesh_whose_reads_would_not_fit_is_refused_before_the_geometry(monkeyp
                        for g in range(len(plan.groups)))
         plan.prepare()
         assert plan.geometry is None  # released once the read matrices are made
-        matrices = sum(R.data.nbytes + R.indices.nbytes + R.indptr.nbytes for seg in plan.reads() for (R, *_) in seg)
+        matrices = sum(read[0].nbytes + read[1].nbytes + read[2].nbytes if read[-1] == 1  # rows, weights, runs
+                       else read[0].data.nbytes + read[0].indices.nbytes + read[0].indptr.nbytes
+                       for seg in plan.reads() for read in seg)
         n_reads = (len(plan.t) - 1) * reads * len(plan.groups)
         per_geo, per_mat = varying_expo._bytes_per_read(6)
         assert geometry == pytest.approx(n_reads * per_geo, rel=0.02), (delay, geometry)
-        assert matrices == pytest.approx(n_reads * per_mat, rel=0.02), (delay, matrices)
+        if reads == 1:  # one read per run of steps reading one sample (arrivals every 0.02 s, 4 per step of 0.05)
+            assert matrices < 0.5 * geometry, (matrices, geometry)
+        else:
+            assert matrices == pytest.approx(n_reads * per_mat, rel=0.02), (delay, matrices)
         bound = varying_expo.geometry_bytes(len(plan.t) - 1, plan.groups, 6)
         assert max(geometry, matrices) < bound
         assert {nodes for seg in plan.reads() for (*_, nodes) in seg} == {reads}

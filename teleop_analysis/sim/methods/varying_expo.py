@@ -34,13 +34,14 @@ build that would not fit in memory is refused before it starts (`geometry_bytes`
 
 Layout. The delays depend on time only, so where every node reads (the step of the past and its Lagrange weights)
 and the exponential weights of every step are computed before the run. A packet channel's group reads one time per
-step (its held sample, the same at every node): one row of weights per step instead of ``q + 1``; and a group forces
-only the rows of its receivers (one direction of a channel: one robot). A segment is a run of steps whose every node
-reads steps before its first; it is computed at once in numpy: the delayed values gathered, the forcing ``g``
-(sparse coupling matrices of the gains), the forced parts ``k W g`` per rate (one batched matrix product each), then
-the recurrence ``x_(n+1) = exp(-a k_n) x_n + f_n`` in closed form over the segment, every component at once (the
-decays ``exp(-a (t_n - t_a))``, kept above 1e-200 by cutting segments, computed with the weights), and the node
-values. The run's cost is then a few dozen numpy calls per segment (about 40 segments on [0, 10] s for the
+step (its held sample, the same at every node), and the same time on every step up to its next arrival: one read per
+run of steps, whose forcing is constant over each step (its forced part is ``sum_i (k W)_ji`` times it); and a group
+forces only the rows of its receivers (one direction of a channel: one robot). A segment is a run of steps whose
+every node reads steps before its first; it is computed at once in numpy: the delayed values gathered, the forcing
+``g`` (sparse coupling matrices of the gains), the forced parts ``k W g`` per rate (one batched matrix product
+each), then the recurrence ``x_(n+1) = exp(-a k_n) x_n + f_n`` in closed form over the segment, every component at
+once (the decays ``exp(-a (t_n - t_a))``, kept above 1e-200 by cutting segments, computed with the weights), and the
+node values. The run's cost is then a few dozen numpy calls per segment (about 40 segments on [0, 10] s for the
 benchmark's sinusoid, whose shortest delay is 0.05 s) plus ``O(q^2)`` flops per step and state; on small networks
 the calls are about a third of it (measured at N = 3: 1.9 ms for 1 055 steps, 2.8 ms for 2 047).
 """
@@ -349,14 +350,19 @@ class VaryingExpoPlan(Plan):
         self.weights(np.asarray(self.model.parameter_values, dtype=float))
 
     def reads(self) -> list:
-        """Per segment and group: the sparse matrix of Lagrange weights from the stored node values it reads (a
+        """Per segment and group, where its delayed values come from (computed once: the delays depend on time only).
+
+        A group read at every node: the sparse matrix of Lagrange weights from the stored node values it reads (a
         window of rows of the node values, flattened per node) to its nodes' delayed values, the window, the nodes
-        that read the history instead, and how many reads a step makes (``q + 1``, or 1 for a held sample, whose
-        nodes all read one time) (computed once: the delays depend on time only)."""
+        that read the history instead, its components, and ``q + 1`` (reads a step). A packet channel's group (a
+        held sample, one read per step, and the same read for every step until the next arrival): per run of steps
+        reading one time, the rows of the node values it reads and their weights, the run's length, the runs that
+        read the history and its values there, its components, and 1."""
         if self._reads is not None:
             return self._reads
         q = self.method.degree
         geo = self.geometry
+        same = _HELD * max(1.0, float(self.t[-1]))
         out = [[None] * len(self.groups) for _ in self.segments]
         for g, (_, idx) in enumerate(self.groups):  # group by group, each group's geometry released once read
             for s, (a, b) in enumerate(self.segments):
@@ -364,6 +370,9 @@ class VaryingExpoPlan(Plan):
                 w = geo["w"][g][a:b].copy()
                 hist = geo["hist"][g][a:b]
                 w[hist] = 0.0
+                if w.shape[1] == 1:
+                    out[s][g] = self._held_reads(g, a, b, m[:, 0], w[:, 0], hist[:, 0], same)
+                    continue
                 rows = m[:, :, None] * (q + 1) + np.arange(q + 1)[None, None, :]
                 live = rows[~hist]
                 lo = int(live.min()) if live.size else 0
@@ -385,13 +394,30 @@ class VaryingExpoPlan(Plan):
         self.geometry = None  # the read matrices hold what the run needs of it
         return out
 
+    def _held_reads(self, g, a, b, m, w, hist, same) -> tuple:
+        """`reads` of a held sample's group on the steps ``[a, b)``: one read per run of steps whose read times
+        differ by at most `same` s (the rounding of ``t - (t - s)``)."""
+        q = self.method.degree
+        tau = self.geometry["tau"][g][a:b, 0]
+        first = np.flatnonzero(np.r_[True, np.abs(np.diff(tau)) > same])
+        counts = np.diff(np.r_[first, len(tau)])
+        rows = (m[first][:, None] * (q + 1) + np.arange(q + 1)).ravel()
+        hs = np.flatnonzero(hist[first])
+        hv = None
+        if hs.size and self.history is not None:
+            r0, r1 = np.searchsorted(self.geometry["hist_rows"][g], (a, b))
+            hv = self.history[g][r0:r1][np.searchsorted(np.flatnonzero(hist), first[hs])]
+        return rows, np.ascontiguousarray(w[first]), counts, hs, hv, self.groups[g][1], 1
+
     def weights(self, p) -> tuple:
         """At the gains `p`: per distinct rate its components (a slice where contiguous), the rate (1/s) and the
         weights ``E`` (n_steps, q) and ``k W`` (n_steps, q, q + 1); the coupling matrices on the rows they force and
         those rows (`_rows_of`); the undelayed forcing at every node, ``g0`` (a broadcast view) and ``J_w w`` on the
         rows it forces (or None); per segment ``[a, b)`` the decays ``exp(-a (t_n - t_a))`` of every component,
-        ``n = a .. b``, and the inverses of those after the first; ``E`` of every component (n_steps, q, n_x) where
-        it takes at most `_E_PER_COMPONENT` values, else None (cached).
+        ``n = a .. b``, and the inverses of those after the first; per rate also ``S = sum_i (k W)_ji``, the weights
+        of a forcing constant over a step (a held sample's); ``E`` and ``S`` of every component (2, n_steps, q, n_x)
+        where that takes at most `_E_PER_COMPONENT` values each, else None; and per rate the components the inputs
+        force (cached).
 
         The run's numpy calls are then per segment, not per segment and rate: on small networks (tens of states)
         the calls, not the arithmetic, set the run's time (measured at N = 3: a quarter less)."""
@@ -406,7 +432,7 @@ class VaryingExpoPlan(Plan):
             om = numeric_weights(rate * k, q).reshape(len(k), q + 2, q)
             E = np.ascontiguousarray(om[:, 0, :])
             KW = np.ascontiguousarray(np.transpose(om[:, 1:, :], (0, 2, 1)) * k[:, None, None])
-            per_rate.append((_slice_of(np.flatnonzero(a == rate)), float(rate), E, KW))
+            per_rate.append((_slice_of(np.flatnonzero(a == rate)), float(rate), E, KW, KW.sum(axis=2)))
         mats = self.coupling(p)
         J = [_rows_of(np.asarray(ca.DM(m))) for m in mats[:-2]]
         G0 = np.broadcast_to(np.asarray(ca.DM(mats[-1])).ravel(), (len(k), q + 1, len(a)))  # a view: 0 bytes
@@ -420,12 +446,19 @@ class VaryingExpoPlan(Plan):
         for a_, b_ in self.segments:
             d = np.exp(-(self.t[a_:b_ + 1] - self.t[a_])[:, None] * a[None, :])  # >= 1e-200: `_segments` cuts them
             decays.append((d, 1.0 / d[1:]))
-        E_all = None
-        if len(k) * q * len(a) <= _E_PER_COMPONENT:
-            E_all = np.empty((len(k), q, len(a)))
-            for comps, _, E, _ in per_rate:
-                E_all[:, :, comps] = E[:, :, None]
-        out = (per_rate, J, G0, decays, E_all)
+        ES = None
+        if len(k) * q * len(a) <= _E_PER_COMPONENT:  # small: E and S stored per component
+            ES = np.empty((2, len(k), q, len(a)))
+            for comps, _, E, _, S in per_rate:
+                ES[0][:, :, comps], ES[1][:, :, comps] = E[:, :, None], S[:, :, None]
+        exog = []  # per rate: its k W, the components the inputs force, and where they are in G0[2]
+        if G0[1] is not None:
+            which = np.searchsorted(np.unique(a), a)
+            w_rows = np.arange(len(a))[G0[1]]
+            for r in np.unique(which[w_rows]):
+                at = np.flatnonzero(which[w_rows] == r)
+                exog.append((per_rate[r][3], w_rows[at], at))
+        out = (per_rate, J, G0, decays, ES, exog)
         self._weights = {key: out}  # one set of gains kept: a run at other gains recomputes them
         return out
 
@@ -452,7 +485,7 @@ class VaryingExpoPlan(Plan):
         """
         x0 = np.asarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
-        per_rate, J, G0, decays, E_all = self.weights(p)
+        per_rate, J, G0, decays, ES, exog = self.weights(p)
         reads = self.reads()
         q = self.method.degree
         t = self.t
@@ -460,28 +493,47 @@ class VaryingExpoPlan(Plan):
         Pn = np.empty((n_steps * (q + 1), n_x))  # node values of every step, flattened per node
         P3 = Pn.reshape(n_steps, q + 1, n_x)
         x = x0.copy()
+        g0 = G0[0][0, 0]
         for (a_, b_), per_group, (decay, growth) in zip(self.segments, reads, decays):
             L = b_ - a_
-            G = G0[0][a_:b_].reshape(L * (q + 1), n_x).copy()
-            if G0[1] is not None:
-                G.reshape(L, q + 1, n_x)[:, :, G0[1]] += G0[2][a_:b_]
-            H = None  # the held samples' forcing, one row per step (the same at the step's q + 1 nodes)
-            for (R, lo, hi, hs, hv, sel, per_step), (_, idx), (Jg, rows) in zip(per_group, self.groups, J):
+            # the forcing constant over each step (g0 and the held samples), where a group reads a held sample, and
+            # the forcing at each node (the groups read at every node, and g0 where no group reads a held sample)
+            held = any(read[-1] == 1 for read in per_group)
+            H = np.broadcast_to(g0, (L, n_x)).copy() if held else None
+            G = None if held else np.broadcast_to(g0, (L * (q + 1), n_x)).copy()
+            for read, (_, idx), (Jg, rows) in zip(per_group, self.groups, J):
+                if read[-1] == 1:  # a held sample: one value per run of steps reading one time
+                    at, w, counts, hs, hv, _, _ = read
+                    Zg = np.einsum("ui,uic->uc", w, Pn[at[:, None], idx].reshape(len(w), q + 1, len(idx)))
+                    if hs.size:
+                        Zg[hs] = hv if hv is not None else x0[idx]
+                    H[:, rows] += np.repeat((Jg @ Zg.T).T, counts, axis=0)
+                    continue
+                R, lo, hi, hs, hv, sel, _ = read
                 Zg = R @ Pn[lo:hi, sel]
                 if hs.size:
                     Zg[hs] = hv if hv is not None else x0[idx]
                 Y = (Jg @ np.ascontiguousarray(Zg.T)).T  # scipy's product is 15x slower on a transposed view
-                if per_step == q + 1:
-                    G[:, rows] += Y
-                else:
-                    H = np.zeros((L, n_x)) if H is None else H
-                    H[:, rows] += Y
-            G = G.reshape(L, q + 1, n_x)
+                G = np.zeros((L * (q + 1), n_x)) if G is None else G
+                G[:, rows] += Y
+            # the forced part at nodes 1..q: S H for the forcing constant over a step, k W G for the rest
+            F = np.empty((L, q, n_x))
             if H is not None:
-                G += H[:, None, :]
-            F = np.empty((L, q, n_x))  # the forced part at nodes 1..q
-            for comps, _, _, KW in per_rate:
-                F[:, :, comps] = np.matmul(KW[a_:b_], G[:, :, comps])  # batched: 3x einsum's speed
+                if ES is not None:
+                    np.multiply(ES[1][a_:b_], H[:, None, :], out=F)
+                else:
+                    for comps, _, _, _, S in per_rate:
+                        _put(F, comps, S[a_:b_, :, None], H[:, None, comps])
+            if G is not None:
+                G = G.reshape(L, q + 1, n_x)
+                for comps, _, _, KW, _ in per_rate:
+                    KWG = np.matmul(KW[a_:b_], G[:, :, comps])  # batched: 3x einsum's speed
+                    if H is None:
+                        F[:, :, comps] = KWG
+                    else:
+                        F[:, :, comps] += KWG
+            for KW, cols, at in exog:
+                F[:, :, cols] += np.matmul(KW[a_:b_], G0[2][a_:b_][:, :, at])
             # x_(n+1) = e_n x_n + F_n, in closed form: x_n = D_n (x_a + sum_(m<n) F_m / D_(m+1)), D_n = decay[n - a]
             xs = np.empty((L + 1, n_x))
             xs[0] = x
@@ -490,12 +542,12 @@ class VaryingExpoPlan(Plan):
             xs[1:] += x
             xs[1:] *= decay[1:]
             P3[a_:b_, 0, :] = xs[:-1]
-            if E_all is not None:
-                np.multiply(E_all[a_:b_], xs[:-1, None, :], out=P3[a_:b_, 1:, :])
-                P3[a_:b_, 1:, :] += F
+            if ES is not None:
+                np.multiply(ES[0][a_:b_], xs[:-1, None, :], out=P3[a_:b_, 1:, :])
             else:
-                for comps, _, E, _ in per_rate:
-                    P3[a_:b_, 1:, comps] = E[a_:b_, :, None] * xs[:-1, None, comps] + F[:, :, comps]
+                for comps, _, E, _, _ in per_rate:
+                    _put(P3[a_:b_, 1:, :], comps, E[a_:b_, :, None], xs[:-1, None, comps])
+            P3[a_:b_, 1:, :] += F
             x = xs[-1]
         S = np.empty((n_x, len(self.saved)))
         inner = self.saved < n_steps
@@ -580,7 +632,8 @@ def _lagrange(t, tau, q):
 
 PEAK = 1.15
 """The build's peak over `geometry_bytes`'s count of its read geometry and read matrices (the temporaries of one
-segment's reads): measured 1.03 and 1.08 on packet channels (N = 100 and 30, 202 and 62 groups), tracemalloc."""
+group's geometry and one segment's reads): measured 1.01 and 1.02 on packet channels (N = 100 and 30, 202 and 62
+groups), and 0.8 of the bound on a sinusoid (N = 30, one group), with tracemalloc."""
 
 
 def _bytes_per_read(q: int) -> tuple:
@@ -594,9 +647,10 @@ def geometry_bytes(n_steps: int, groups, q: int) -> float:
     """The bytes a build's read geometry and read matrices hold at their peak, on a mesh of `n_steps` steps.
 
     Every delay group reads ``q + 1`` times a step (one per node), a packet channel's group once (its held sample, the
-    same at every node); `_bytes_per_read` gives what a read holds as geometry and then as read matrix. The geometry
-    is released group by group as its read matrices are made, so the peak is the larger of both sums plus one group
-    of both (times `PEAK`).
+    same at every node); `_bytes_per_read` gives what a read holds as geometry and then as read matrix (a held
+    sample's group keeps one read per run of steps reading one time: next to nothing). The geometry is released
+    group by group as its reads are made, so the peak is the larger of each group's two plus one group of both
+    (times `PEAK`).
 
     Parameters
     ----------
@@ -613,8 +667,10 @@ def geometry_bytes(n_steps: int, groups, q: int) -> float:
         Bytes.
     """
     geo, mat = _bytes_per_read(q)
-    reads = [1 if _kind(T) == "packet-loss" else q + 1 for T, _ in groups]
-    return PEAK * n_steps * (max(geo, mat) * sum(reads) + (geo + mat) * max(reads, default=0))
+    held = [_kind(T) == "packet-loss" for T, _ in groups]
+    reads = [1 if h else q + 1 for h in held]
+    most = sum(r * (geo if h else max(geo, mat)) for r, h in zip(reads, held))
+    return PEAK * n_steps * (most + (geo + mat) * max(reads, default=0))
 
 
 def _check_geometry_memory(n_steps: int, groups, q: int, n_x: int, n_w: int) -> None:
@@ -699,6 +755,14 @@ def _rows_of(J: np.ndarray) -> tuple:
     few columns of the node values, not all (at N = 300, 602 groups of 2 of the 604 states)."""
     rows = np.flatnonzero(np.any(J != 0, axis=1))
     return _matrix(J[rows]), _slice_of(rows) if len(rows) < J.shape[0] else slice(None)
+
+
+def _put(out, comps, a, b) -> None:
+    """``out[..., comps] = a * b``, in place where `comps` is a slice (a view: no temporary)."""
+    if isinstance(comps, slice):
+        np.multiply(a, b, out=out[..., comps])
+    else:
+        out[..., comps] = a * b
 
 
 def _slice_of(comps: np.ndarray):
