@@ -29,8 +29,8 @@ network sets the mesh by its arrivals, so the runs at ``h``, ``2 h`` and ``4 h``
 miss the error left in the dense output of the stiff node's layer after each arrival (at N = 30: 1e-10 to 1e-13 for
 a true 2.2e-8); the method's estimate is therefore the same mesh at degree ``q + 2`` (`estimates_on_its_mesh`).
 Every direction of a packet channel draws its own arrivals, and all of them are steps of the one mesh: at N = 300
-on [0, 10] s that is 99 759 steps (h = 12.5 ms) for 602 delay groups, a build of 61 s and 9.6 GiB at its peak; a
-build that would not fit in memory is refused before it starts (`geometry_bytes`).
+on [0, 10] s that is 99 759 steps (h = 12.5 ms) for 602 delay groups: a build of about 60 s, and 9.6 GiB at the
+peak of build and run; a build that would not fit in memory is refused before it starts (`geometry_bytes`).
 
 Layout. The delays depend on time only, so where every node reads (the step of the past and its Lagrange weights)
 and the exponential weights of every step are computed before the run. A packet channel's group reads one time per
