@@ -181,7 +181,8 @@ def test_width_falls_with_the_order_then_with_the_precision():
 
 
 def test_propagators_match_the_closed_form_for_a_diagonal_matrix():
-    with ctx.workprec(64):
+    # mpmath at 40 digits whatever ran before (its default 15 would make the 30-digit strings below wrong)
+    with ctx.workprec(64), mpmath.workdps(40):
         M = metzler_majorant(_mat([[-40, 0], [0, -10]]))
         p = propagators(M, arb(1) / 20)
         for i, m in enumerate((-40, -10)):
