@@ -198,11 +198,8 @@ def estimate_error(model, attempt: Attempt, x0, p, check_for, partner: Attempt |
         how += (f"; below the round-off of {attempt.steps} steps, {floor:.1e} (sqrt(steps) eps max |x|), which it "
                 "then is")
     error = np.where(np.abs(error) < floor, floor, error)
-    est = float(np.max(np.abs(error), initial=0.0))
-    ratio = error_ratio(error, states, settings.rtol, settings.atol)
-    info = {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
-            "tolerance_met": bool(ratio <= 1.0), "error_method": how, "error_estimate_by": by,
-            "error_estimate_seconds": time.perf_counter() - t0}
+    info = _verdict(settings, error, states, how, by)
+    info["error_estimate_seconds"] = time.perf_counter() - t0
     if shared:  # and no partner on the mesh: Richardson sees only the part of the error that shrinks with h
         info["error_estimate_caveat"] = (
             shared + ", which no step changes, so the estimate sees only the part of the error that shrinks with h "
@@ -231,6 +228,15 @@ def _shared_mesh(model, attempt: Attempt, partner: Attempt | None) -> str:
             "mesh")
 
 
+def _verdict(settings, error: np.ndarray, states: np.ndarray, how: str, by: str) -> dict:
+    """The estimate `error` of the saved `states` against the tolerances of `settings`: its largest value, the error
+    ratio and whether the tolerances are met, with how it was estimated (`how`, and `by` in a few words)."""
+    est = float(np.max(np.abs(error), initial=0.0))
+    ratio = error_ratio(error, states, settings.rtol, settings.atol)
+    return {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
+            "tolerance_met": bool(ratio <= 1.0), "error_method": how, "error_estimate_by": by}
+
+
 def _mesh_estimate(attempt: Attempt, richer: Attempt, floor: float, shared: str) -> dict:
     """The estimate from the run on the same mesh at a higher order, or with every step split (`Method.mesh_partner`,
     its difference times `Method.mesh_partner_gain`), never below the round-off `floor`."""
@@ -245,14 +251,11 @@ def _mesh_estimate(attempt: Attempt, richer: Attempt, floor: float, shared: str)
         what = f"{changed} (higher order): max |x - x_richer|"
     diff = (fine_r - rich_s) * gain
     diff = np.where(np.abs(diff) < floor, floor, diff)
-    est = float(np.max(np.abs(diff), initial=0.0))
-    ratio = error_ratio(diff, rich_s, settings.rtol, settings.atol)
-    info = {"rtol": settings.rtol, "atol": settings.atol, "error_estimate": est, "error_ratio": ratio,
-            "tolerance_met": bool(ratio <= 1.0), "error_estimate_by": "the same mesh at a higher order"
-            if gain == 1.0 else "the same mesh with every step split in two",
-            "error_method": f"the same mesh (h = {attempt.plan.h:.6g} s) with {what}"}
+    info = _verdict(settings, diff, rich_s, f"the same mesh (h = {attempt.plan.h:.6g} s) with {what}",
+                    "the same mesh at a higher order" if gain == 1.0 else "the same mesh with every step split in two")
     if shared:
-        info["error_estimate_mesh"] = (f"{shared}, so the estimate is the same mesh with {what} = {est:.2g}: it sees "
+        info["error_estimate_mesh"] = (f"{shared}, so the estimate is the same mesh with {what} = "
+                                       f"{info['error_estimate']:.2g}: it sees "
                                        "the whole error, where runs at 2h and 4h would see only the part that "
                                        "shrinks with h")
     else:

@@ -362,7 +362,7 @@ class VaryingExpoPlan(Plan):
             return self._reads
         q = self.method.degree
         geo = self.geometry
-        same = _HELD * max(1.0, float(self.t[-1]))
+        same = _same_time(self.t[-1])
         out = [[None] * len(self.groups) for _ in self.segments]
         for g, (_, idx) in enumerate(self.groups):  # group by group, each group's geometry released once read
             for s, (a, b) in enumerate(self.segments):
@@ -410,14 +410,14 @@ class VaryingExpoPlan(Plan):
         return rows, np.ascontiguousarray(w[first]), counts, hs, hv, self.groups[g][1], 1
 
     def weights(self, p) -> tuple:
-        """At the gains `p`: per distinct rate its components (a slice where contiguous), the rate (1/s) and the
-        weights ``E`` (n_steps, q) and ``k W`` (n_steps, q, q + 1); the coupling matrices on the rows they force and
-        those rows (`_rows_of`); the undelayed forcing at every node, ``g0`` (a broadcast view) and ``J_w w`` on the
-        rows it forces (or None); per segment ``[a, b)`` the decays ``exp(-a (t_n - t_a))`` of every component,
-        ``n = a .. b``, and the inverses of those after the first; per rate also ``S = sum_i (k W)_ji``, the weights
-        of a forcing constant over a step (a held sample's); ``E`` and ``S`` of every component (2, n_steps, q, n_x)
-        where that takes at most `_E_PER_COMPONENT` values each, else None; and per rate the components the inputs
-        force (cached).
+        """At the gains `p`: per distinct rate its components (a slice where contiguous), the rate (1/s) and the weights
+        ``E`` (n_steps, q) and ``k W`` (n_steps, q, q + 1); the coupling matrices on the rows they force and
+        those rows (`_rows_of`); the undelayed forcing ``g0`` (n_x,); per segment ``[a, b)`` the decays ``exp(-a
+        (t_n - t_a))`` of every component, ``n = a .. b``, and the inverses of those after the first; per rate
+        also ``S = sum_i (k W)_ji``, the weights of a forcing constant over a step (a held sample's); ``E`` and
+        ``S`` of every component (2, n_steps, q, n_x) where that takes at most `_E_PER_COMPONENT` values each,
+        else None; and per rate the components the inputs force, with ``k W`` and the inputs' forcing ``J_w w``
+        on them at every node (cached).
 
         The run's numpy calls are then per segment, not per segment and rate: on small networks (tens of states)
         the calls, not the arithmetic, set the run's time (measured at N = 3: a quarter less)."""
@@ -435,13 +435,7 @@ class VaryingExpoPlan(Plan):
             per_rate.append((_slice_of(np.flatnonzero(a == rate)), float(rate), E, KW, KW.sum(axis=2)))
         mats = self.coupling(p)
         J = [_rows_of(np.asarray(ca.DM(m))) for m in mats[:-2]]
-        G0 = np.broadcast_to(np.asarray(ca.DM(mats[-1])).ravel(), (len(k), q + 1, len(a)))  # a view: 0 bytes
-        if self.exogenous is not None:  # the inputs force a few rows (the master's): kept on those rows only
-            Jw, w_rows = _rows_of(np.asarray(ca.DM(mats[-2])))
-            G0 = (G0, w_rows, np.ascontiguousarray((Jw @ self.exogenous.reshape(-1, self.exogenous.shape[-1]).T).T
-                                                   .reshape(len(k), q + 1, -1)))
-        else:
-            G0 = (G0, None, None)
+        g0 = np.asarray(ca.DM(mats[-1])).ravel()
         decays = []
         for a_, b_ in self.segments:
             d = np.exp(-(self.t[a_:b_ + 1] - self.t[a_])[:, None] * a[None, :])  # >= 1e-200: `_segments` cuts them
@@ -451,14 +445,16 @@ class VaryingExpoPlan(Plan):
             ES = np.empty((2, len(k), q, len(a)))
             for comps, _, E, _, S in per_rate:
                 ES[0][:, :, comps], ES[1][:, :, comps] = E[:, :, None], S[:, :, None]
-        exog = []  # per rate: its k W, the components the inputs force, and where they are in G0[2]
-        if G0[1] is not None:
+        exog = []  # per rate: its k W, the components the inputs force (the master's), and J_w w on them
+        if self.exogenous is not None:
+            Jw, w_rows = _rows_of(np.asarray(ca.DM(mats[-2])))
+            Gw = (Jw @ self.exogenous.reshape(-1, self.exogenous.shape[-1]).T).T.reshape(len(k), q + 1, -1)
+            w_rows = np.arange(len(a))[w_rows]
             which = np.searchsorted(np.unique(a), a)
-            w_rows = np.arange(len(a))[G0[1]]
             for r in np.unique(which[w_rows]):
                 at = np.flatnonzero(which[w_rows] == r)
-                exog.append((per_rate[r][3], w_rows[at], at))
-        out = (per_rate, J, G0, decays, ES, exog)
+                exog.append((per_rate[r][3], w_rows[at], np.ascontiguousarray(Gw[:, :, at])))
+        out = (per_rate, J, g0, decays, ES, exog)
         self._weights = {key: out}  # one set of gains kept: a run at other gains recomputes them
         return out
 
@@ -485,7 +481,7 @@ class VaryingExpoPlan(Plan):
         """
         x0 = np.asarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
-        per_rate, J, G0, decays, ES, exog = self.weights(p)
+        per_rate, J, g0, decays, ES, exog = self.weights(p)
         reads = self.reads()
         q = self.method.degree
         t = self.t
@@ -493,7 +489,6 @@ class VaryingExpoPlan(Plan):
         Pn = np.empty((n_steps * (q + 1), n_x))  # node values of every step, flattened per node
         P3 = Pn.reshape(n_steps, q + 1, n_x)
         x = x0.copy()
-        g0 = G0[0][0, 0]
         for (a_, b_), per_group, (decay, growth) in zip(self.segments, reads, decays):
             L = b_ - a_
             # the forcing constant over each step (g0 and the held samples), where a group reads a held sample, and
@@ -532,8 +527,8 @@ class VaryingExpoPlan(Plan):
                         F[:, :, comps] = KWG
                     else:
                         F[:, :, comps] += KWG
-            for KW, cols, at in exog:
-                F[:, :, cols] += np.matmul(KW[a_:b_], G0[2][a_:b_][:, :, at])
+            for KW, cols, Gw in exog:
+                F[:, :, cols] += np.matmul(KW[a_:b_], Gw[a_:b_])
             # x_(n+1) = e_n x_n + F_n, in closed form: x_n = D_n (x_a + sum_(m<n) F_m / D_(m+1)), D_n = decay[n - a]
             xs = np.empty((L + 1, n_x))
             xs[0] = x
@@ -692,6 +687,12 @@ _HELD = 8 * np.finfo(float).eps
 """Per second of horizon: the spread of a step's read times below which a packet channel's step reads one time."""
 
 
+def _same_time(t_end: float) -> float:
+    """Read times closer than this (s) on a horizon of `t_end` s are one time (`_HELD`: the rounding of
+    ``t - (t - s)``)."""
+    return _HELD * max(1.0, float(t_end))
+
+
 def _geometry(t, groups, q) -> dict:
     """Where every node of every step reads, per group (`_lagrange` at ``t_n + c_j k - T``, the first node from the
     right, the last from the left), which steps read inside themselves (bad), and each step's latest step read."""
@@ -706,7 +707,7 @@ def _geometry(t, groups, q) -> dict:
         tau = np.empty_like(node_t)
         tau[:, :-1] = _tau(T, node_t[:, :-1], "right")
         tau[:, -1] = _tau(T, node_t[:, -1], "left")
-        if _kind(T) == "packet-loss" and np.abs(tau - tau[:, :1]).max(initial=0.0) <= _HELD * max(1.0, t[-1]):
+        if _kind(T) == "packet-loss" and np.abs(tau - tau[:, :1]).max(initial=0.0) <= _same_time(t[-1]):
             # a held sample: every node of a step reads one time (its arrivals are mesh points; the nodes' values
             # of t - T(t) differ only by the rounding of t - (t - s), measured 1.1e-16 on [0, 10] s)
             tau = np.ascontiguousarray(tau[:, :1])
